@@ -23,16 +23,19 @@ find_package(assimp REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(OpenSSL REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video videoio aruco)
 
 # Where the executable finds share/ (cell files, robot models) when run from the build tree.
 set(STENTSEW_SHARE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/share")
 
-add_subdirectory(lib/geom)
-add_subdirectory(lib/design)
-add_subdirectory(lib/mesh)
-add_subdirectory(lib/robot)
-add_subdirectory(lib/cell)
-add_subdirectory(lib/plan)
+# The lib/ modules in dependency order (DESIGN.md): each defines the target stentsew_<module>.
+set(STENTSEW_MODULES)
+foreach(module geom design mesh robot demo vision plan learn cell program sim exec)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)
+    add_subdirectory(lib/${module})
+    list(APPEND STENTSEW_MODULES ${module})
+  endif()
+endforeach()
 add_subdirectory(cli)
 
 if(STENTSEW_BUILD_TESTS)

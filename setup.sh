@@ -20,6 +20,7 @@ packages=(
   libcli11-dev                          # command line
   libfmt-dev                            # formatted output
   libssl-dev                            # SHA-256 of input files (OpenSSL libcrypto)
+  libopencv-dev libopencv-contrib-dev   # vision: camera model, ArUco, KLT, PnP, image IO, rendering
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # micro-benchmarks
 )

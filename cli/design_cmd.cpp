@@ -9,6 +9,8 @@
 
 namespace stentsew::cli {
 
+namespace {
+
 Run addDesignCommand(CLI::App& app) {
   struct Args {
     std::string spec, output, format, truth, units = "mm";
@@ -52,5 +54,9 @@ Run addDesignCommand(CLI::App& app) {
     return 0;
   };
 }
+
+const Registration registration{"design", "Parametric mandrel -> mesh (STL/OBJ/PLY, mm) and its ground-truth slot frames", 10, addDesignCommand};
+
+}  // namespace
 
 }  // namespace stentsew::cli

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <algorithm>
 #include <map>
 
 #include "commands.hpp"
@@ -17,6 +18,13 @@ int fail(int code, const std::string& msg) {
 }
 }  // namespace
 
+namespace stentsew::cli {
+std::vector<Command>& registeredCommands() {
+  static std::vector<Command> commands;
+  return commands;
+}
+}  // namespace stentsew::cli
+
 int main(int argc, char** argv) {
   using namespace stentsew;
   CLI::App app{"stentsew: program a robotic cell to sew personalised stent grafts.\n"
@@ -27,15 +35,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
 
+  std::vector<cli::Command> commands = cli::registeredCommands();
+  std::sort(commands.begin(), commands.end(),
+            [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
   std::map<CLI::App*, cli::Run> runs;
-  auto add = [&](const char* name, const char* help, cli::Run (*reg)(CLI::App&)) {
-    CLI::App* sub = app.add_subcommand(name, help);
-    runs[sub] = reg(*sub);
-  };
-  add("design", "Parametric mandrel -> mesh (STL/OBJ/PLY, mm) and its ground-truth slot frames",
-      cli::addDesignCommand);
-  add("plan", "Mandrel mesh -> slot frames, sewing order (plan YAML, optional SVG)",
-      cli::addPlanCommand);
+  for (const cli::Command& c : commands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    runs[sub] = c.add(*sub);
+  }
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,8 @@
 
 namespace stentsew::cli {
 
+namespace {
+
 Run addPlanCommand(CLI::App& app) {
   struct Args {
     std::string mesh, output, units = "auto", svg, design, truth, cell;
@@ -116,5 +118,9 @@ Run addPlanCommand(CLI::App& app) {
     return 0;
   };
 }
+
+const Registration registration{"plan", "Mandrel mesh -> slot frames, sewing order (plan YAML, optional SVG)", 20, addPlanCommand};
+
+}  // namespace
 
 }  // namespace stentsew::cli

@@ -16,7 +16,7 @@ target_compile_definitions(stentsew_test_support INTERFACE
   STENTSEW_BINARY="$<TARGET_FILE:stentsew>")
 target_link_libraries(stentsew_test_support INTERFACE stentsew_geom GTest::gtest)
 
-foreach(dir geom design mesh robot cell plan cli)
+foreach(dir ${STENTSEW_MODULES} cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
