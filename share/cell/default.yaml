@@ -60,7 +60,8 @@ force_sensor:                           # between C's flange and the adaptor
 
 needle_drivers:                         # motorised needle drivers on A's and B's flanges
   A:
-    T_ee_d: {p: [0.0, 0.0, 0.16], q: [1.0, 0.0, 0.0, 0.0]}     # jaw tip frame d on the flange
+    # jaw frame d (lib/vision/needle_model.hpp: x along the jaws = the flange's z)
+    T_ee_d: {p: [0.0, 0.0, 0.16], q: [0.7071067811865476, 0.0, -0.7071067811865476, 0.0]}
     max_opening: 0.004                  # m, jaw opening
     adaptor:                            # pentagonal prism with a marker per face
       faces: 5
@@ -69,7 +70,7 @@ needle_drivers:                         # motorised needle drivers on A's and B'
       T_ee_adaptor: {p: [0.0, 0.0, 0.06], q: [1.0, 0.0, 0.0, 0.0]}
       markers: {dictionary: DICT_4X4_50, ids: [10, 11, 12, 13, 14], size: 0.015}
   B:
-    T_ee_d: {p: [0.0, 0.0, 0.16], q: [1.0, 0.0, 0.0, 0.0]}
+    T_ee_d: {p: [0.0, 0.0, 0.16], q: [0.7071067811865476, 0.0, -0.7071067811865476, 0.0]}
     max_opening: 0.004
     adaptor:
       faces: 5

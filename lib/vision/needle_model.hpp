@@ -1,0 +1,77 @@
+#pragma once
+// The curved suture needle and how a needle driver's jaws hold it. Shared by the needle
+// detector, the renderer, the demonstration synthesiser and the simulated cell.
+//
+// Needle frame n: origin at the centre of the needle's circle, the arc in the n x-y plane:
+//   p(phi) = radius * (cos phi, sin phi, 0),  phi in [0, arc]
+// with the swage (tail, where the thread is attached) at phi = 0 and the tip at phi = arc.
+// Piercing turns the needle about +z_n (phi increasing leads: the tip goes first).
+//
+// Jaw frame d of a needle driver: origin at the grip point, midway between the closed jaw
+// faces; x along the jaws towards their tips (the driver's long axis), y the direction in
+// which the jaws close (normal to the jaw faces), z = x cross y (along the jaw faces,
+// across the jaws). The jaws reach from x = -jaw_length + tip_overhang to x = tip_overhang.
+//
+// Nominal grip: the wire crosses the jaws along z_d at the point phi = grip_angle, the
+// needle's plane perpendicular to the jaws (z_n = x_d), the circle's centre on -y_d:
+//   T_d_n_nominal: R = [n_x n_y n_z] with n_x = cos(g) y_d - sin(g) z_d,
+//   n_y = sin(g) y_d + cos(g) z_d, n_z = x_d; origin -radius * y_d.
+//
+// A held needle deviates from the nominal grip by a NeedleOffset (the paper's Fig. 7 4-D
+// search space): T_d_n = Trans(tx * x_d) * Rx(rx) * Ry(ry) * Rz(rz) * T_d_n_nominal, rotations
+// about d's axes through d's origin, applied z first. Units: m, rad.
+#include <Eigen/Core>
+#include <cmath>
+#include <vector>
+
+#include "geom/pose.hpp"
+
+namespace stentsew::vision {
+
+struct NeedleModel {
+  double radius = 0.004;          // m: a 1/2-circle needle of 8 mm diameter
+  double arc = M_PI;              // rad: 1/2 circle
+  double wire_diameter = 0.0004;  // m: 0.4 mm, a typical 8 mm taper-point needle
+  double grip_angle = M_PI / 3;   // rad from the swage where the jaws hold it nominally
+
+  // `count` points evenly along the arc, swage first, tip last, in frame n (count >= 2).
+  std::vector<Eigen::Vector3d> arcPoints(int count) const;
+  Eigen::Vector3d point(double phi) const;    // in n
+  Eigen::Vector3d tangent(double phi) const;  // unit, direction of increasing phi, in n
+  Eigen::Vector3d tip() const { return point(arc); }
+  Eigen::Vector3d swage() const { return point(0); }
+  geom::Pose T_d_n_nominal() const;
+};
+
+// The needle driver jaws' geometry, in d (for rendering and for the detector's region of
+// interest). Each jaw is a box: length along x, width along z, thickness along y.
+struct JawModel {
+  double jaw_length = 0.012;     // m
+  double tip_overhang = 0.0015;  // m: the jaws' tips are this far beyond the grip point
+  double jaw_width = 0.0022;     // m, along z
+  double jaw_thickness = 0.0012; // m, along y, each jaw
+  double shaft_radius = 0.0028;  // m: the driver body behind the jaws (a cylinder along -x)
+};
+
+// Deviation of the held needle from the nominal grip (see the header comment).
+struct NeedleOffset {
+  double tx = 0, rx = 0, ry = 0, rz = 0;  // m, rad
+};
+
+// The paper's search range (Fig. 7): +-5 mm along the jaws, +-10, +-60, +-30 deg.
+struct NeedleSearchRange {
+  double tx = 0.005;
+  double rx = 10 * M_PI / 180, ry = 60 * M_PI / 180, rz = 30 * M_PI / 180;
+  bool contains(const NeedleOffset& o) const {
+    return std::abs(o.tx) <= tx && std::abs(o.rx) <= rx && std::abs(o.ry) <= ry &&
+           std::abs(o.rz) <= rz;
+  }
+};
+
+geom::Pose offsetPose(const NeedleOffset& o);  // Trans(tx x) Rx Ry Rz
+geom::Pose T_d_n(const NeedleModel& needle, const NeedleOffset& o);
+// The offset of a given T_d_n relative to the nominal grip (inverse of T_d_n(); exact when
+// the pose is of that form; otherwise the translation's x and the rotation's xyz angles).
+NeedleOffset needleOffset(const NeedleModel& needle, const geom::Pose& T_d_n);
+
+}  // namespace stentsew::vision

@@ -1,0 +1,70 @@
+#include "vision/needle_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "vision/marker_body.hpp"
+
+namespace stentsew::vision {
+namespace {
+
+TEST(NeedleModel, NominalGripHoldsTheWireAcrossTheJawsAtTheGripAngle) {
+  const NeedleModel needle;
+  const geom::Pose T = needle.T_d_n_nominal();
+  const Eigen::Vector3d grip_d = T * needle.point(needle.grip_angle);
+  EXPECT_LT(grip_d.norm(), 1e-12);  // the grip point is d's origin
+  const Eigen::Vector3d tangent_d = T.linear() * needle.tangent(needle.grip_angle);
+  EXPECT_NEAR(tangent_d.z(), 1.0, 1e-12);                              // along z_d
+  EXPECT_NEAR((T.linear().col(2) - Eigen::Vector3d::UnitX()).norm(), 0, 1e-12);  // plane _|_ jaws
+  EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-12);
+  const auto pts = needle.arcPoints(10);
+  EXPECT_NEAR((pts.front() - needle.swage()).norm(), 0, 1e-15);
+  EXPECT_NEAR((pts.back() - needle.tip()).norm(), 0, 1e-15);
+  EXPECT_NEAR((pts.back() - pts.front()).norm(), 2 * needle.radius, 1e-12);  // half circle
+}
+
+TEST(NeedleModel, OffsetRoundTripsOverTheSearchRange) {
+  const NeedleModel needle;
+  const NeedleSearchRange range;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 500; ++i) {
+    const NeedleOffset o{range.tx * u(rng), range.rx * u(rng), range.ry * u(rng),
+                         range.rz * u(rng)};
+    const NeedleOffset back = needleOffset(needle, T_d_n(needle, o));
+    EXPECT_NEAR(back.tx, o.tx, 1e-12);
+    EXPECT_NEAR(back.rx, o.rx, 1e-12);
+    EXPECT_NEAR(back.ry, o.ry, 1e-12);
+    EXPECT_NEAR(back.rz, o.rz, 1e-12);
+  }
+}
+
+TEST(MarkerBody, PrismMarkersSitOnTheFacesFacingOutwards) {
+  for (int faces : {5, 8}) {
+    std::vector<int> ids(faces);
+    for (int i = 0; i < faces; ++i) ids[i] = 10 + i;
+    const double af = faces == 5 ? 0.036 : 0.060, L = faces == 5 ? 0.015 : 0.020;
+    const MarkerBody body = prismMarkerBody("b", "DICT_4X4_50", faces, af, ids, L);
+    ASSERT_EQ(static_cast<int>(body.markers.size()), faces);
+    for (const BodyMarker& m : body.markers) {
+      const Eigen::Vector3d n = m.T_b_mk.linear().col(2), c = m.T_b_mk.translation();
+      EXPECT_NEAR(n.dot(c), af / 2, 1e-12);            // on the face plane
+      EXPECT_NEAR(n.dot(c.normalized()), 1.0, 1e-12);  // facing outwards
+      EXPECT_NEAR(m.T_b_mk.linear().col(1).z(), 1.0, 1e-12);  // marker up = prism axis
+      const auto k = m.corners();
+      EXPECT_NEAR((k[1] - k[0]).norm(), L, 1e-12);
+      // Seen from outside (looking along -n) TL -> TR -> BR runs clockwise: (TR-TL)x(BR-TR) = -n L^2.
+      EXPECT_NEAR(((k[1] - k[0]).cross(k[2] - k[1])).dot(n), -L * L, 1e-12);
+    }
+    EXPECT_EQ(body.find(10 + faces - 1), &body.markers.back());
+    EXPECT_EQ(body.find(99), nullptr);
+  }
+  EXPECT_THROW(prismMarkerBody("b", "DICT_4X4_50", 5, 0.036, {1, 2, 3}, 0.015),
+               std::invalid_argument);
+  EXPECT_THROW(prismMarkerBody("b", "DICT_4X4_50", 5, 0.036, {1, 2, 3, 4, 5}, 0.03),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stentsew::vision
