@@ -36,7 +36,7 @@ sewing_pose:
   T_w_sew: {p: [0.0, 0.0, 0.28], q: [0.0, 0.0, 0.0, 1.0]}
 
 camera:                                 # stereo camera above the workspace, looking down
-  T_w_c: {p: [0.0, -0.05, 0.95], q: [0.0, 1.0, 0.0, 0.0]}   # optical z down (-z_w)
+  T_w_c: {p: [0.0, -0.03, 0.73], q: [0.0, 1.0, 0.0, 0.0]}   # 0.45 m above the sewing pose, optical z down (-z_w)
   calibration: camera/stereo.yaml       # intrinsics, distortion, baseline (stentsew: camera/1)
 
 mandrel_adaptor:                        # octagonal prism between force sensor and mandrel
@@ -68,7 +68,7 @@ needle_drivers:                         # motorised needle drivers on A's and B'
       across_flats: 0.036
       length: 0.030
       T_ee_adaptor: {p: [0.0, 0.0, 0.06], q: [1.0, 0.0, 0.0, 0.0]}
-      markers: {dictionary: DICT_4X4_50, ids: [10, 11, 12, 13, 14], size: 0.015}
+      markers: {dictionary: DICT_4X4_50, ids: [10, 11, 12, 13, 14], size: 0.020}
   B:
     T_ee_d: {p: [0.0, 0.0, 0.16], q: [0.7071067811865476, 0.0, -0.7071067811865476, 0.0]}
     max_opening: 0.004
@@ -77,4 +77,4 @@ needle_drivers:                         # motorised needle drivers on A's and B'
       across_flats: 0.036
       length: 0.030
       T_ee_adaptor: {p: [0.0, 0.0, 0.06], q: [1.0, 0.0, 0.0, 0.0]}
-      markers: {dictionary: DICT_4X4_50, ids: [20, 21, 22, 23, 24], size: 0.015}
+      markers: {dictionary: DICT_4X4_50, ids: [20, 21, 22, 23, 24], size: 0.020}
