@@ -1,0 +1,1 @@
+#include "demo/primitive_frames.hpp"
