@@ -97,6 +97,40 @@ void checkCalibration(const std::string& path) {
   c["T_left_right"].asPose();
 }
 
+// Marker ids must identify one face of one adaptor: an id on two faces (of one adaptor or
+// of two) with the same dictionary would make the detector assign it arbitrarily.
+void checkMarkerIds(const YamlView& top, const CellConfig& c) {
+  struct Owner {
+    std::string key;
+    const MarkerSet* markers;
+  };
+  const std::vector<Owner> owners{{"mandrel_adaptor", &c.mandrel_adaptor.markers},
+                                  {"needle_drivers.A.adaptor", &c.needle_drivers[0].adaptor.markers},
+                                  {"needle_drivers.B.adaptor", &c.needle_drivers[1].adaptor.markers}};
+  const auto view = [&](const std::string& key) {
+    YamlView v = top;
+    std::size_t start = 0;
+    while (start < key.size()) {
+      const std::size_t dot = key.find('.', start);
+      v = v[key.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
+      start = dot == std::string::npos ? key.size() : dot + 1;
+    }
+    return v["markers"]["ids"];
+  };
+  for (std::size_t a = 0; a < owners.size(); ++a)
+    for (std::size_t i = 0; i < owners[a].markers->ids.size(); ++i)
+      for (std::size_t b = 0; b <= a; ++b) {
+        if (owners[a].markers->dictionary != owners[b].markers->dictionary) continue;
+        const auto& ids = owners[b].markers->ids;
+        const std::size_t end = b == a ? i : ids.size();
+        for (std::size_t j = 0; j < end; ++j)
+          if (ids[j] == owners[a].markers->ids[i])
+            view(owners[a].key).at(i).fail("marker id " + std::to_string(ids[j]) + " (" +
+                                           owners[a].markers->dictionary + ") is also on " +
+                                           owners[b].key + " face " + std::to_string(j));
+      }
+}
+
 }  // namespace
 
 geom::FrameGraph CellConfig::fixedFrames() const {
@@ -156,6 +190,7 @@ CellConfig readCellConfig(const std::string& path) {
     c.needle_drivers[i].max_opening = d["max_opening"].asDouble(1e-4, 0.05);
     c.needle_drivers[i].adaptor = readAdaptor(d["adaptor"]);
   }
+  checkMarkerIds(top, c);
   return c;
 }
 
