@@ -7,3 +7,5 @@ target_link_libraries(stentsew_learn PUBLIC stentsew_geom Eigen3::Eigen PRIVATE 
 if(TARGET stentsew_demo)
   target_link_libraries(stentsew_learn PUBLIC stentsew_demo)
 endif()
+# The primitives file records each trial's sha256 (learn/io.cpp).
+target_link_libraries(stentsew_learn PRIVATE OpenSSL::Crypto)

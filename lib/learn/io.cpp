@@ -1,11 +1,14 @@
 #include "learn/io.hpp"
 
 #include <fmt/core.h>
+#include <openssl/evp.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "geom/yaml_io.hpp"
 
@@ -280,6 +283,19 @@ PrimitiveSet parsePrimitives(const std::string& yaml_text, const std::string& na
   }
   if (!n.IsMap()) throw InputError(name, "", "expected a YAML map at the top level");
   return readSet(YamlView(n, name));
+}
+
+std::string sha256OfFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open file");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path, "", "cannot read file");
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr);
+  std::string hex;
+  for (unsigned int i = 0; i < len; ++i) hex += fmt::format("{:02x}", md[i]);
+  return hex;
 }
 
 void printLearnSummary(std::ostream& out, const PrimitiveSet& set) {

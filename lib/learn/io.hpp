@@ -24,6 +24,9 @@ std::string primitivesToYaml(const PrimitiveSet& set);
 PrimitiveSet readPrimitives(const std::string& path);
 PrimitiveSet parsePrimitives(const std::string& yaml_text, const std::string& name);
 
+// SHA-256 of a file's bytes, lowercase hex (for TrialSource). InputError when unreadable.
+std::string sha256OfFile(const std::string& path);
+
 // Per primitive: tool in frame, K and the CV log-likelihood per K, duration demonstrated
 // and after R, the spread ranges and the R range.
 void printLearnSummary(std::ostream& out, const PrimitiveSet& set);
