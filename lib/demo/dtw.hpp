@@ -5,8 +5,8 @@
 // per sample: the position (m) and the rotation vector (rad) of R_mean^T R relative to the
 // mean orientation of all samples of all trials, scaled by s = rotation_scale (m per rad).
 // Local cost: the Euclidean distance of the features; steps (1,0), (0,1), (1,1); the path is
-// restricted to a Sakoe-Chiba band |i / (n - 1) - j / (m - 1)| * max(n, m) <= r with
-// r = max(1, band * max(n, m)) samples around the length-normalised diagonal.
+// restricted to a Sakoe-Chiba band around the length-normalised diagonal:
+// |i / (n - 1) - j / (m - 1)| <= max(band, 1 / (min(n, m) - 1)).
 #include <Eigen/Core>
 #include <cstddef>
 #include <utility>
@@ -17,7 +17,7 @@
 namespace stentsew::demo {
 
 struct DtwOptions {
-  double band = 0.2;             // Sakoe-Chiba width as a fraction of the longer length
+  double band = 0.2;             // Sakoe-Chiba half-width, fraction of the normalised time
   double rotation_scale = 0.01;  // m per rad: 1 rad counts as 10 mm
 };
 

@@ -10,7 +10,8 @@
 //               t, A_x,A_y,A_z,A_qw,A_qx,A_qy,A_qz,A_jaw, B_x,...,B_qz,B_jaw,
 //               M_x,...,M_qz, holder, N_x,...,N_qz
 //               poses in the camera frame (m, unit quaternion w first), jaw 1 = closed,
-//               holder A|B. Lines starting with '#' after the header are comments.
+//               holder A|B. No comment lines; blank lines only at the end. Sample i is
+//               on line i + 2.
 // The reader is strict: every problem is an InputError(file, "line N" or key, problem).
 // Trials are read in file-name order.
 #include <string>

@@ -33,7 +33,8 @@
 // noise (position_noise, rotation_noise: per-axis standard deviations, independent per
 // pose and sample, the vision module's level) is added to every recorded pose; jaw
 // glitches are 1-2 sample flips (shorter than the segmenter's debounce) away from, and
-// bounces right after, the true jaw events. The holder column is the true holder.
+// bounces right after, the true jaw events (drawn from their own random stream, so the
+// poses do not depend on jaw_glitches). The holder column is the true holder.
 #include <array>
 #include <utility>
 
@@ -54,8 +55,8 @@ struct SynthOptions {
   double time_warp = 0.3;          // phase warp amplitude e (< 1 keeps it monotone)
   double far_position = 0.003;     // m, per axis
   double far_rotation = 0.10;      // rad, per axis
-  double contact_position = 0.0001;  // m, per axis
-  double contact_rotation = 0.003;   // rad, per axis
+  double contact_position = 0.00005; // m, per axis
+  double contact_rotation = 0.002;   // rad, per axis
 };
 
 struct SynthResult {
