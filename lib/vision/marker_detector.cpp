@@ -136,7 +136,12 @@ std::vector<MarkerObservation> MarkerDetector::detect(const cv::Mat& grey) const
     out[i].id = ids[i];
     for (int k = 0; k < 4; ++k) out[i].corners[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
   }
-  if (options_.refinement == CornerRefinement::EdgeLines) refineCorners(grey, out);
+  if (options_.refinement == CornerRefinement::EdgeLines) {
+    std::vector<MarkerObservation> kept;
+    for (auto& m : out)
+      if (refineMarker(grey, m) || !options_.drop_unrefined) kept.push_back(m);
+    out = std::move(kept);
+  }
   std::stable_sort(out.begin(), out.end(),
                    [](const MarkerObservation& a, const MarkerObservation& b) { return a.id < b.id; });
   return out;
@@ -181,7 +186,7 @@ bool MarkerDetector::refineMarker(const cv::Mat& grey, MarkerObservation& marker
       const Eigen::Vector2d nrm(-dir.y(), dir.x());
       const double across = std::abs(nrm.dot(0.5 * (c + d) - 0.5 * (a + b)));
       const double search = std::min(options_.edge_search_px, 0.45 * across / bits);
-      if (search < 0.6) return false;
+      if (search < options_.edge_min_search_px) return false;
       const double step = 0.25;
       const int ns = static_cast<int>(std::floor(search / step));
       const int count = std::max(4, static_cast<int>(length * (1 - 2 * options_.edge_corner_margin) /
@@ -204,17 +209,23 @@ bool MarkerDetector::refineMarker(const cv::Mat& grey, MarkerObservation& marker
           inside = sample(grey, p.x(), p.y(), profile[s + ns]);
         }
         if (!inside) continue;
-        // Dark (border) inside, light outside: the crossing of the mid level is the edge
-        // (unbiased for a symmetric blur of a straight edge).
-        const double dark = (profile[0] + profile[1]) / 2;
-        const double light = (profile[2 * ns] + profile[2 * ns - 1]) / 2;
-        if (light - dark < 20) continue;
+        // Dark (border) inside, light (quiet zone) outside: the crossing of the mid level
+        // is the edge (unbiased for a symmetric blur of a straight edge). The levels are the
+        // extremes of the 3-tap smoothed profile, so a narrow quiet zone or the face beyond
+        // it does not bias them.
+        double dark = 1e9, light = -1e9;
+        for (int s = 1; s < 2 * ns; ++s) {
+          const double v = (profile[s - 1] + profile[s] + profile[s + 1]) / 3;
+          dark = std::min(dark, v);
+          light = std::max(light, v);
+        }
+        if (light - dark < options_.edge_min_contrast) continue;
         const double mid = 0.5 * (dark + light);
-        // The crossing nearest the centre of the profile.
+        // The dark-to-light crossing nearest the centre of the profile.
         double best = 1e9;
         for (int s = 0; s < 2 * ns; ++s) {
           const double v0 = profile[s], v1 = profile[s + 1];
-          if ((v0 - mid) * (v1 - mid) > 0 || v0 == v1) continue;
+          if (v0 > mid || v1 < mid || v0 == v1) continue;
           const double pos = (s + (mid - v0) / (v1 - v0) - ns) * step;
           if (std::abs(pos) < std::abs(best)) best = pos;
         }

@@ -55,6 +55,13 @@ struct MarkerDetectorOptions {
   double edge_corner_margin = 0.15;
   double edge_search_px = 2.5;
   int edge_iterations = 2;  // re-fit from the refined corners
+  // A border narrower than edge_min_search_px / 0.45 px across (a face seen beyond ~70 deg
+  // from frontal) cannot be located to sub-pixel accuracy: refinement fails.
+  double edge_min_search_px = 1.0;
+  double edge_min_contrast = 20;  // grey levels between border and quiet zone
+  // detect(): drop markers whose refinement failed (their corners are ~1 px off and would
+  // spoil the poses) instead of returning them unrefined.
+  bool drop_unrefined = true;
 };
 
 class MarkerDetector {
