@@ -36,13 +36,13 @@ struct Arm {
   Eigen::VectorXd q_home;   // rad
 };
 
-struct NeedleDriver {
+struct NeedleDriverConfig {
   geom::Pose T_ee_d;  // jaw frame d on the flange
   double max_opening = 0;  // m
   PrismAdaptor adaptor;
 };
 
-struct ForceSensor {
+struct ForceSensorConfig {
   std::string model;
   double range = 0;  // N
   geom::Pose T_ee_f;
@@ -63,8 +63,8 @@ struct CellConfig {
   Camera camera;
   PrismAdaptor mandrel_adaptor;
   geom::Pose T_ee_m;  // mandrel frame on C's flange
-  ForceSensor force_sensor;
-  std::array<NeedleDriver, 2> needle_drivers;  // A, B
+  ForceSensorConfig force_sensor;
+  std::array<NeedleDriverConfig, 2> needle_drivers;  // A, B
 
   const Arm& armA() const { return arms[0]; }
   const Arm& armB() const { return arms[1]; }

@@ -13,7 +13,7 @@ std::vector<vision::MarkerBody> markerBodies(const CellConfig& cell) {
           markerBody(cell.needle_drivers[1].adaptor, "driver_B")};
 }
 
-geom::Pose T_adaptor_d(const NeedleDriver& driver) {
+geom::Pose T_adaptor_d(const NeedleDriverConfig& driver) {
   return driver.adaptor.T_ee_adaptor.inverse() * driver.T_ee_d;
 }
 

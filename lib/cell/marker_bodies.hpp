@@ -15,6 +15,6 @@ vision::MarkerBody markerBody(const PrismAdaptor& adaptor, const std::string& na
 std::vector<vision::MarkerBody> markerBodies(const CellConfig& cell);
 // The needle driver's jaw frame d in its adaptor's frame: inverse(T_ee_adaptor) * T_ee_d,
 // so T_c_d = T_c_adaptor * T_adaptor_d (driver 0 = A, 1 = B).
-geom::Pose T_adaptor_d(const NeedleDriver& driver);
+geom::Pose T_adaptor_d(const NeedleDriverConfig& driver);
 
 }  // namespace stentsew::cell
