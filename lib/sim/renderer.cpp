@@ -1,0 +1,700 @@
+#include "sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <opencv2/aruco.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace stentsew::sim {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Albedos of the printed marker.
+constexpr float kWhite = 0.85f, kBlack = 0.06f;
+
+enum class Shade : std::uint8_t { Plain, Marker, Fabric, Metal };
+enum class NormalKind : std::uint8_t { Flat, Cylinder, Torus };
+
+// A planar convex polygon in the camera frame with its own 2-D frame (o, ex, ey) in which
+// textures are looked up; n is its outward normal.
+struct Facet {
+  std::vector<Vector3d> pts;  // camera frame
+  Vector3d o, ex, ey, n;
+  std::vector<Eigen::Vector3d> half;  // a x + b y + c >= 0 inside, in local coords
+  bool cull = true;                   // closed solid: drawn only when facing the camera
+  Shade shade = Shade::Plain;
+  float albedo = 0.5f, specular = 0, shininess = 1;
+  // Marker faces: marker index in the frame's truth, its half edge, the quiet zone's half
+  // edge and its bit image (cells x cells, 0 black / 255 white).
+  int marker = -1;
+  double half_L = 0, half_q = 0;
+  const cv::Mat* bits = nullptr;
+  // Fabric: the band of local x covered by fabric and the texture offset along local y.
+  double fabric_lo = 0, fabric_hi = 0, tex_y0 = 0;
+  float fabric_albedo = 0;
+  // Smooth shading normals: a cylinder (axis point and direction) or a torus tube (centre,
+  // axis and the radius of its centre circle).
+  NormalKind normal_kind = NormalKind::Flat;
+  Vector3d axis_o = Vector3d::Zero(), axis_d = Vector3d::UnitZ();
+  double torus_R = 0;
+};
+
+void setFrame(Facet& f, const Vector3d& o, const Vector3d& ex, const Vector3d& ey,
+              const Vector3d& n) {
+  f.o = o;
+  f.ex = ex;
+  f.ey = ey;
+  f.n = n;
+  std::vector<Vector2d> poly;
+  for (const Vector3d& p : f.pts) poly.emplace_back((p - o).dot(ex), (p - o).dot(ey));
+  double area = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vector2d& a = poly[i];
+    const Vector2d& b = poly[(i + 1) % poly.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  const double sign = area >= 0 ? 1 : -1;
+  f.half.clear();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vector2d& a = poly[i];
+    const Vector2d& b = poly[(i + 1) % poly.size()];
+    const double dx = b.x() - a.x(), dy = b.y() - a.y();
+    f.half.emplace_back(sign * -dy, sign * dx, sign * (dy * a.x() - dx * a.y()));
+  }
+}
+
+// A facet through the points (camera frame), its normal turned towards `outward`.
+Facet makeFacet(std::vector<Vector3d> pts, const Vector3d& outward) {
+  Facet f;
+  f.pts = std::move(pts);
+  Vector3d n = Vector3d::Zero();  // Newell's normal
+  for (std::size_t i = 0; i < f.pts.size(); ++i) {
+    const Vector3d& a = f.pts[i];
+    const Vector3d& b = f.pts[(i + 1) % f.pts.size()];
+    n += Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                  (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  n.normalize();
+  if (n.dot(outward) < 0) n = -n;
+  const Vector3d ex = (f.pts[1] - f.pts[0]).normalized();
+  setFrame(f, f.pts[0], ex, n.cross(ex), n);
+  return f;
+}
+
+// Scene -> facets in the camera frame.
+struct Builder {
+  const geom::Pose& T_c_r;
+  std::vector<Facet>& facets;
+
+  void box(const geom::Pose& T_c_b, const Vector3d& lo, const Vector3d& hi, Shade shade,
+           float albedo, float spec, float shin) {
+    const Vector3d centre = T_c_b * (0.5 * (lo + hi));
+    const auto corner = [&](int i) {
+      return T_c_b * Vector3d(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                              i & 4 ? hi.z() : lo.z());
+    };
+    static const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                    {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+    for (const auto& q : faces) {
+      std::vector<Vector3d> pts{corner(q[0]), corner(q[1]), corner(q[2]), corner(q[3])};
+      const Vector3d mid = 0.25 * (pts[0] + pts[1] + pts[2] + pts[3]);
+      Facet f = makeFacet(pts, mid - centre);
+      f.shade = shade;
+      f.albedo = albedo;
+      f.specular = spec;
+      f.shininess = shin;
+      facets.push_back(std::move(f));
+    }
+  }
+
+  // A cylinder of `sides` flat facets along +z of T_c_y from z0 to z1, with end caps;
+  // local facet frame: x along the axis (x = z of the cylinder), y along the circumference.
+  std::size_t cylinder(const geom::Pose& T_c_y, double radius, double z0, double z1, int sides,
+                       Shade shade, float albedo, float spec, float shin) {
+    const std::size_t first = facets.size();
+    const Vector3d axis = T_c_y.linear().col(2), origin = T_c_y.translation();
+    const double step = 2 * M_PI / sides;
+    const auto rim = [&](double a, double z) {
+      return T_c_y * Vector3d(radius * std::cos(a), radius * std::sin(a), z);
+    };
+    for (int k = 0; k < sides; ++k) {
+      const double a0 = k * step, a1 = (k + 1) * step, am = (k + 0.5) * step;
+      Facet f = makeFacet({rim(a0, z0), rim(a1, z0), rim(a1, z1), rim(a0, z1)},
+                          T_c_y.linear() * Vector3d(std::cos(am), std::sin(am), 0));
+      const Vector3d o = T_c_y * Vector3d(radius * std::cos(step / 2) * std::cos(am),
+                                          radius * std::cos(step / 2) * std::sin(am), 0);
+      setFrame(f, o, axis, T_c_y.linear() * Vector3d(-std::sin(am), std::cos(am), 0), f.n);
+      f.tex_y0 = radius * am;
+      f.shade = shade;
+      f.albedo = albedo;
+      f.specular = spec;
+      f.shininess = shin;
+      f.normal_kind = NormalKind::Cylinder;
+      f.axis_o = origin;
+      f.axis_d = axis;
+      facets.push_back(std::move(f));
+    }
+    for (const double z : {z0, z1}) {
+      std::vector<Vector3d> pts;
+      for (int k = 0; k < sides; ++k) pts.push_back(rim(k * step, z));
+      Facet f = makeFacet(pts, z == z0 ? -axis : axis);
+      f.shade = shade == Shade::Fabric ? Shade::Plain : shade;
+      f.albedo = albedo;
+      f.specular = spec;
+      f.shininess = shin;
+      facets.push_back(std::move(f));
+    }
+    return first;
+  }
+
+  void adaptor(const PrismAdaptorItem& item, const std::vector<cv::Mat>& bits,
+               int first_marker) {
+    const geom::Pose T_c_a = T_c_r * item.T_r_a;
+    const int n = item.faces;
+    const double R = 0.5 * item.across_flats / std::cos(M_PI / n);
+    const double w = item.across_flats * std::tan(M_PI / n), h = item.length;
+    for (int i = 0; i < n; ++i) {
+      const vision::BodyMarker& mk = item.body.markers[i];
+      const geom::Pose T_c_mk = T_c_a * mk.T_b_mk;
+      const Vector3d o = T_c_mk.translation(), ex = T_c_mk.linear().col(0),
+                     ey = T_c_mk.linear().col(1), nz = T_c_mk.linear().col(2);
+      Facet f = makeFacet({o + ex * (-w / 2) + ey * (-h / 2), o + ex * (w / 2) + ey * (-h / 2),
+                           o + ex * (w / 2) + ey * (h / 2), o + ex * (-w / 2) + ey * (h / 2)},
+                          nz);
+      setFrame(f, o, ex, ey, nz);
+      f.shade = Shade::Marker;
+      f.albedo = static_cast<float>(item.plastic_albedo);
+      f.marker = first_marker + i;
+      f.half_L = mk.length / 2;
+      const int cells = bits[i].rows;
+      // A white quiet zone one cell wide, leaving at least 0.5 mm of plastic at the edges.
+      f.half_q = std::min({mk.length / 2 * (cells + 2.0) / cells, w / 2 - 0.0005, h / 2 - 0.0005});
+      f.half_q = std::max(f.half_q, f.half_L);
+      f.bits = &bits[i];
+      facets.push_back(std::move(f));
+    }
+    for (const double z : {-h / 2, h / 2}) {
+      std::vector<Vector3d> pts;
+      for (int k = 0; k < n; ++k) {
+        const double a = (k + 0.5) * 2 * M_PI / n;
+        pts.push_back(T_c_a * Vector3d(R * std::cos(a), R * std::sin(a), z));
+      }
+      Facet f = makeFacet(pts, T_c_a.linear().col(2) * (z > 0 ? 1 : -1));
+      f.albedo = static_cast<float>(item.plastic_albedo);
+      facets.push_back(std::move(f));
+    }
+  }
+
+  void mandrel(const MandrelItem& item) {
+    const std::size_t first = cylinder(T_c_r * item.T_r_m, item.radius, 0, item.length, 96,
+                                       Shade::Fabric, static_cast<float>(item.mandrel_albedo),
+                                       0, 1);
+    for (std::size_t i = first; i < facets.size(); ++i) {
+      facets[i].fabric_lo = item.fabric_begin;
+      facets[i].fabric_hi = item.fabric_end;
+      facets[i].fabric_albedo = static_cast<float>(item.fabric_albedo);
+    }
+  }
+
+  void driver(const DriverItem& item) {
+    const geom::Pose T_c_d = T_c_r * item.T_r_d;
+    const vision::JawModel& j = item.jaws;
+    const double x0 = -j.jaw_length + j.tip_overhang, x1 = j.tip_overhang;
+    const double g = item.opening / 2, a = item.jaw_albedo;
+    box(T_c_d, {x0, g, -j.jaw_width / 2}, {x1, g + j.jaw_thickness, j.jaw_width / 2},
+        Shade::Metal, a, 0.25f, 12);
+    box(T_c_d, {x0, -g - j.jaw_thickness, -j.jaw_width / 2}, {x1, -g, j.jaw_width / 2},
+        Shade::Metal, a, 0.25f, 12);
+    // The shaft: a cylinder along -x_d behind the jaws.
+    geom::Pose T_d_y = geom::Pose::Identity();
+    T_d_y.linear() << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // z_y = -x_d
+    T_d_y.translation() = Vector3d(x0, 0, 0);
+    cylinder(T_c_d * T_d_y, j.shaft_radius, 0, item.shaft_length, 32, Shade::Metal, a, 0.3f,
+             10);
+    if (item.needle) needle(T_c_d * item.needle->T_d_n, item.needle->model);
+  }
+
+  // The needle: a tube of the wire's diameter along the arc (segments x sides facets, each
+  // an isosceles trapezoid, so planar), shaded with the torus' normals.
+  void needle(const geom::Pose& T_c_n, const vision::NeedleModel& m) {
+    const int segments = 36, sides = 8;
+    const double r = m.wire_diameter / 2;
+    const auto surface = [&](double phi, double theta) {
+      const Vector3d radial(std::cos(phi), std::sin(phi), 0);
+      return T_c_n * (m.radius * radial + r * (std::cos(theta) * radial +
+                                               std::sin(theta) * Vector3d::UnitZ()));
+    };
+    for (int s = 0; s < segments; ++s) {
+      const double p0 = m.arc * s / segments, p1 = m.arc * (s + 1) / segments;
+      for (int k = 0; k < sides; ++k) {
+        const double t0 = 2 * M_PI * k / sides, t1 = 2 * M_PI * (k + 1) / sides;
+        const double pm = 0.5 * (p0 + p1), tm = 0.5 * (t0 + t1);
+        const Vector3d out = T_c_n.linear() *
+                             (std::cos(tm) * Vector3d(std::cos(pm), std::sin(pm), 0) +
+                              std::sin(tm) * Vector3d::UnitZ());
+        Facet f = makeFacet({surface(p0, t0), surface(p1, t0), surface(p1, t1), surface(p0, t1)},
+                            out);
+        f.shade = Shade::Metal;
+        f.albedo = 0.85f;
+        f.specular = 0.6f;
+        f.shininess = 24;
+        f.normal_kind = NormalKind::Torus;
+        f.axis_o = T_c_n.translation();
+        f.axis_d = T_c_n.linear().col(2);
+        f.torus_R = m.radius;
+        facets.push_back(std::move(f));
+      }
+    }
+  }
+};
+
+cv::aruco::PREDEFINED_DICTIONARY_NAME dictionaryId(const std::string& name) {
+  using namespace cv::aruco;
+  static const std::map<std::string, PREDEFINED_DICTIONARY_NAME> names = {
+      {"DICT_4X4_50", DICT_4X4_50},       {"DICT_4X4_100", DICT_4X4_100},
+      {"DICT_4X4_250", DICT_4X4_250},     {"DICT_4X4_1000", DICT_4X4_1000},
+      {"DICT_5X5_50", DICT_5X5_50},       {"DICT_5X5_100", DICT_5X5_100},
+      {"DICT_5X5_250", DICT_5X5_250},     {"DICT_5X5_1000", DICT_5X5_1000},
+      {"DICT_6X6_50", DICT_6X6_50},       {"DICT_6X6_100", DICT_6X6_100},
+      {"DICT_6X6_250", DICT_6X6_250},     {"DICT_6X6_1000", DICT_6X6_1000},
+      {"DICT_7X7_50", DICT_7X7_50},       {"DICT_7X7_100", DICT_7X7_100},
+      {"DICT_7X7_250", DICT_7X7_250},     {"DICT_7X7_1000", DICT_7X7_1000},
+      {"DICT_ARUCO_ORIGINAL", DICT_ARUCO_ORIGINAL}};
+  const auto it = names.find(name);
+  if (it == names.end()) throw std::invalid_argument("renderer: unknown ArUco dictionary " + name);
+  return it->second;
+}
+
+// The marker's image with one pixel per cell (black border included).
+cv::Mat markerBits(const std::string& dictionary, int id) {
+  const cv::Ptr<cv::aruco::Dictionary> dict =
+      cv::aruco::getPredefinedDictionary(dictionaryId(dictionary));
+  if (id < 0 || id >= dict->bytesList.rows)
+    throw std::invalid_argument("renderer: marker id " + std::to_string(id) + " not in " +
+                                dictionary);
+  cv::Mat img;
+  cv::aruco::drawMarker(dict, id, dict->markerSize + 2, img, 1);
+  return img;
+}
+
+// A smooth fabric weave, relative albedo around 1, period 1 mm.
+float weave(double x, double y) {
+  const double px = x * 2000, py = y * 2000;  // half-millimetre threads
+  const int ix = static_cast<int>(std::floor(px)), iy = static_cast<int>(std::floor(py));
+  const double fx = px - ix, fy = py - iy;
+  const bool over = ((ix + iy) & 1) != 0;
+  const double thread = over ? std::sin(M_PI * fy) : std::sin(M_PI * fx);
+  return static_cast<float>(0.9 + 0.15 * thread);
+}
+
+}  // namespace
+
+const MarkerTruth* Frame::marker(int id) const {
+  for (const MarkerTruth& m : markers)
+    if (m.id == id) return &m;
+  return nullptr;
+}
+
+PrismAdaptorItem adaptorItem(const cell::PrismAdaptor& adaptor, std::string name,
+                             const geom::Pose& T_r_a) {
+  PrismAdaptorItem item;
+  item.body = vision::prismMarkerBody(std::move(name), adaptor.markers.dictionary, adaptor.faces,
+                                      adaptor.across_flats, adaptor.markers.ids,
+                                      adaptor.markers.size);
+  item.faces = adaptor.faces;
+  item.across_flats = adaptor.across_flats;
+  item.length = adaptor.length;
+  item.T_r_a = T_r_a;
+  return item;
+}
+
+// Canvas geometry, resampling maps, background and buffers, made once per camera.
+struct Renderer::Cache {
+  int s = 1;
+  int W = 0, H = 0;          // canvas size in samples
+  double u0 = 0, v0 = 0;     // undistorted pixel of the canvas' origin offset
+  bool distorted = false;
+  cv::Mat map_x, map_y;      // output sub-sample -> canvas sample (CV_32F), when distorted
+  cv::Mat in_image;          // canvas sample inside the output image (CV_8U), when distorted
+  cv::Mat illumination;      // output resolution, CV_32F: gain x gradient x vignetting
+  Background bg_params;
+  cv::Mat background;        // canvas, CV_32F radiance
+  std::map<std::pair<std::string, int>, cv::Mat> bits;
+  // Per-render buffers.
+  cv::Mat radiance, depth, owner;  // CV_32F, CV_32F, CV_32S
+
+  // Canvas sample (I, J) <-> undistorted pixel; normalised ray coordinates.
+  double canvasToU(double I) const { return (I + 0.5) / s - 0.5 + u0; }
+  double canvasToV(double J) const { return (J + 0.5) / s - 0.5 + v0; }
+  double uToCanvas(double u) const { return (u - u0 + 0.5) * s - 0.5; }
+  double vToCanvas(double v) const { return (v - v0 + 0.5) * s - 0.5; }
+};
+
+Renderer::Renderer(vision::CameraModel camera, RenderOptions options)
+    : camera_(std::move(camera)), options_(options), cache_(std::make_unique<Cache>()) {
+  if (camera_.width <= 0 || camera_.height <= 0 || options_.supersample < 1)
+    throw std::invalid_argument("Renderer: needs a camera size and supersample >= 1");
+  Cache& c = *cache_;
+  const int s = c.s = options_.supersample;
+  const int w = camera_.width, h = camera_.height;
+  c.distorted = camera_.distortion.size() > 0 && camera_.distortion.cwiseAbs().maxCoeff() > 0;
+  const Eigen::Matrix3d& K = camera_.K;
+  const auto undistortedPixel = [&](double u, double v) {
+    const Vector2d x = camera_.undistortPixel({u, v});
+    return Vector2d(K(0, 0) * x.x() + K(0, 1) * x.y() + K(0, 2), K(1, 1) * x.y() + K(1, 2));
+  };
+  if (!c.distorted) {
+    c.W = w * s;
+    c.H = h * s;
+  } else {
+    double umin = 1e9, umax = -1e9, vmin = 1e9, vmax = -1e9;
+    const int steps = 200;
+    for (int i = 0; i <= steps; ++i) {
+      const double t = static_cast<double>(i) / steps;
+      for (const Vector2d& p :
+           {Vector2d(-0.5 + t * w, -0.5), Vector2d(-0.5 + t * w, h - 0.5),
+            Vector2d(-0.5, -0.5 + t * h), Vector2d(w - 0.5, -0.5 + t * h)}) {
+        const Vector2d q = undistortedPixel(p.x(), p.y());
+        umin = std::min(umin, q.x());
+        umax = std::max(umax, q.x());
+        vmin = std::min(vmin, q.y());
+        vmax = std::max(vmax, q.y());
+      }
+    }
+    // Barrel distortion maps the border's middle points farthest in; the canvas covers
+    // the whole undistorted preimage of the image plus a margin.
+    umin = std::min(umin, -0.5);
+    vmin = std::min(vmin, -0.5);
+    umax = std::max(umax, w - 0.5);
+    vmax = std::max(vmax, h - 0.5);
+    if (!std::isfinite(umin + umax + vmin + vmax) || umax - umin > 3.0 * w ||
+        vmax - vmin > 3.0 * h)
+      throw std::invalid_argument("Renderer: the lens distortion is too strong to resample");
+    c.u0 = std::floor(umin) - 2;
+    c.v0 = std::floor(vmin) - 2;
+    c.W = static_cast<int>(std::ceil((umax - c.u0 + 3) * s));
+    c.H = static_cast<int>(std::ceil((vmax - c.v0 + 3) * s));
+    c.map_x.create(h * s, w * s, CV_32F);
+    c.map_y.create(h * s, w * s, CV_32F);
+    for (int J = 0; J < h * s; ++J)
+      for (int I = 0; I < w * s; ++I) {
+        const Vector2d q = undistortedPixel((I + 0.5) / s - 0.5, (J + 0.5) / s - 0.5);
+        c.map_x.at<float>(J, I) = static_cast<float>(c.uToCanvas(q.x()));
+        c.map_y.at<float>(J, I) = static_cast<float>(c.vToCanvas(q.y()));
+      }
+    c.in_image = cv::Mat::zeros(c.H, c.W, CV_8U);
+    for (int J = 0; J < c.H; ++J)
+      for (int I = 0; I < c.W; ++I) {
+        const double u = c.canvasToU(I), v = c.canvasToV(J);
+        const double y = (v - K(1, 2)) / K(1, 1), x = (u - K(0, 2) - K(0, 1) * y) / K(0, 0);
+        if (camera_.inImage(camera_.project({x, y, 1}))) c.in_image.at<std::uint8_t>(J, I) = 1;
+      }
+  }
+  // Illumination at the output resolution.
+  const NoiseModel& nm = options_.noise;
+  c.illumination.create(h, w, CV_32F);
+  const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1), rc2 = cx * cx + cy * cy;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const double du = u - cx, dv = v - cy;
+      const double g = 1 + nm.gradient.x() * du / w + nm.gradient.y() * dv / h;
+      const double vig = 1 - nm.vignetting * (du * du + dv * dv) / rc2;
+      c.illumination.at<float>(v, u) = static_cast<float>(255 * nm.gain * g * vig);
+    }
+  c.radiance.create(c.H, c.W, CV_32F);
+  c.depth.create(c.H, c.W, CV_32F);
+  c.owner.create(c.H, c.W, CV_32S);
+}
+
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+
+namespace {
+
+// A smooth table texture on the canvas (independent of the sampling density in pixels).
+cv::Mat makeBackground(const Background& bg, int W, int H, int s, unsigned seed) {
+  cv::Mat out(H, W, CV_32F);
+  cv::RNG rng(seed * 2654435761u + 1);
+  struct Wave { double kx, ky, phase, amp; };
+  std::vector<Wave> waves;
+  for (int i = 0; i < 6; ++i) {
+    const double period = rng.uniform(40.0, 260.0) * s, angle = rng.uniform(0.0, M_PI);
+    waves.push_back({2 * M_PI * std::cos(angle) / period, 2 * M_PI * std::sin(angle) / period,
+                     rng.uniform(0.0, 2 * M_PI), rng.uniform(0.3, 1.0)});
+  }
+  double amp_sum = 0;
+  for (const Wave& w : waves) amp_sum += w.amp;
+  // Separable evaluation: sin(kx x + ky y + p) = sin(a) cos(b) + cos(a) sin(b).
+  std::vector<std::vector<float>> sx(waves.size()), cxs(waves.size()), sy(waves.size()),
+      cys(waves.size());
+  for (std::size_t k = 0; k < waves.size(); ++k) {
+    for (int I = 0; I < W; ++I) {
+      sx[k].push_back(static_cast<float>(std::sin(waves[k].kx * I + waves[k].phase)));
+      cxs[k].push_back(static_cast<float>(std::cos(waves[k].kx * I + waves[k].phase)));
+    }
+    for (int J = 0; J < H; ++J) {
+      sy[k].push_back(static_cast<float>(waves[k].amp / amp_sum * std::cos(waves[k].ky * J)));
+      cys[k].push_back(static_cast<float>(waves[k].amp / amp_sum * std::sin(waves[k].ky * J)));
+    }
+  }
+  for (int J = 0; J < H; ++J) {
+    float* row = out.ptr<float>(J);
+    for (int I = 0; I < W; ++I) {
+      float t = 0;
+      for (std::size_t k = 0; k < waves.size(); ++k) t += sx[k][I] * sy[k][J] + cxs[k][I] * cys[k][J];
+      row[I] = static_cast<float>(bg.albedo * (1 + bg.texture * t));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_t seed) const {
+  Cache& c = *cache_;
+  const int s = c.s;
+  const Eigen::Matrix3d& K = camera_.K;
+  Frame frame;
+  frame.T_r_c = T_r_c;
+  const geom::Pose T_c_r = T_r_c.inverse();
+
+  if (c.background.empty() || !(c.bg_params == scene.background)) {
+    c.background = makeBackground(scene.background, c.W, c.H, s, scene.background.pattern_seed);
+    c.bg_params = scene.background;
+  }
+  c.background.copyTo(c.radiance);
+  c.depth.setTo(std::numeric_limits<float>::infinity());
+  c.owner.setTo(-1);
+
+  // Ground truth and facets.
+  std::vector<Facet> facets;
+  facets.reserve(1024);
+  Builder builder{T_c_r, facets};
+  std::vector<std::vector<cv::Mat>> bits(scene.adaptors.size());
+  for (std::size_t k = 0; k < scene.adaptors.size(); ++k) {
+    const PrismAdaptorItem& item = scene.adaptors[k];
+    if (static_cast<int>(item.body.markers.size()) != item.faces)
+      throw std::invalid_argument("renderer: adaptor " + item.body.name +
+                                  ": one marker per face needed");
+    const geom::Pose T_c_a = T_c_r * item.T_r_a;
+    frame.bodies.push_back({item.body.name, T_c_a});
+    for (const vision::BodyMarker& mk : item.body.markers) {
+      auto key = std::make_pair(item.body.dictionary, mk.id);
+      auto it = c.bits.find(key);
+      if (it == c.bits.end()) it = c.bits.emplace(key, markerBits(key.first, key.second)).first;
+      bits[k].push_back(it->second);
+    }
+    const int first = static_cast<int>(frame.markers.size());
+    for (const vision::BodyMarker& mk : item.body.markers) {
+      MarkerTruth t;
+      t.body = item.body.name;
+      t.id = mk.id;
+      t.T_c_marker = T_c_a * mk.T_b_mk;
+      const auto corners = mk.corners();
+      for (int i = 0; i < 4; ++i) t.corners[i] = camera_.project(T_c_a * corners[i]);
+      t.facing = t.T_c_marker.linear().col(2).dot(-t.T_c_marker.translation()) > 0;
+      frame.markers.push_back(t);
+    }
+    builder.adaptor(item, bits[k], first);
+  }
+  for (std::size_t k = 0; k < scene.mandrels.size(); ++k) {
+    frame.bodies.push_back({"mandrel" + std::to_string(k), T_c_r * scene.mandrels[k].T_r_m});
+    builder.mandrel(scene.mandrels[k]);
+  }
+  for (const DriverItem& d : scene.drivers) {
+    DriverTruth t;
+    t.name = d.name;
+    t.T_c_d = T_c_r * d.T_r_d;
+    if (d.needle) {
+      t.has_needle = true;
+      t.T_d_n = d.needle->T_d_n;
+      const geom::Pose T_c_n = t.T_c_d * t.T_d_n;
+      for (const Vector3d& p : d.needle->model.arcPoints(options_.needle_truth_points))
+        t.needle_points.push_back(camera_.project(T_c_n * p));
+    }
+    frame.drivers.push_back(t);
+    builder.driver(d);
+  }
+
+  // Rasterisation.
+  const Vector3d L = scene.lighting.towards_light_c.normalized();
+  const double ambient = scene.lighting.ambient, diffuse = scene.lighting.diffuse;
+  const double fx = K(0, 0), fy = K(1, 1), skew = K(0, 1), cx = K(0, 2), cy = K(1, 2);
+  const double near = options_.near;
+  for (std::size_t fi = 0; fi < facets.size(); ++fi) {
+    const Facet& f = facets[fi];
+    const double no = f.n.dot(f.o);
+    if (f.cull && no >= 0) continue;  // facing away
+    double imin = 1e18, imax = -1e18, jmin = 1e18, jmax = -1e18;
+    bool behind = false;
+    for (const Vector3d& p : f.pts) {
+      if (p.z() < near) {
+        behind = true;
+        break;
+      }
+      const double x = p.x() / p.z(), y = p.y() / p.z();
+      const double I = c.uToCanvas(fx * x + skew * y + cx), J = c.vToCanvas(fy * y + cy);
+      imin = std::min(imin, I);
+      imax = std::max(imax, I);
+      jmin = std::min(jmin, J);
+      jmax = std::max(jmax, J);
+    }
+    if (behind) continue;
+    const int i0 = std::max(0, static_cast<int>(std::floor(imin))),
+              i1 = std::min(c.W - 1, static_cast<int>(std::ceil(imax))),
+              j0 = std::max(0, static_cast<int>(std::floor(jmin))),
+              j1 = std::min(c.H - 1, static_cast<int>(std::ceil(jmax)));
+    if (i0 > i1 || j0 > j1) continue;
+    const double exo = f.ex.dot(f.o), eyo = f.ey.dot(f.o);
+    for (int J = j0; J <= j1; ++J) {
+      const double y = (c.canvasToV(J) - cy) / fy;
+      float* rad = c.radiance.ptr<float>(J);
+      float* dep = c.depth.ptr<float>(J);
+      int* own = c.owner.ptr<int>(J);
+      for (int I = i0; I <= i1; ++I) {
+        const double x = (c.canvasToU(I) - cx - skew * y) / fx;
+        const Vector3d ray(x, y, 1);
+        const double d = f.n.dot(ray);
+        if (std::abs(d) < 1e-12) continue;
+        const double t = no / d;
+        if (t < near || t >= dep[I]) continue;
+        const double a = t * f.ex.dot(ray) - exo, b = t * f.ey.dot(ray) - eyo;
+        bool inside = true;
+        for (const Vector3d& hp : f.half)
+          if (hp.x() * a + hp.y() * b + hp.z() < 0) {
+            inside = false;
+            break;
+          }
+        if (!inside) continue;
+        const Vector3d p = t * ray;
+        // Shading normal.
+        Vector3d n = f.n;
+        if (f.normal_kind == NormalKind::Cylinder) {
+          const Vector3d q = p - f.axis_o;
+          n = (q - q.dot(f.axis_d) * f.axis_d).normalized();
+        } else if (f.normal_kind == NormalKind::Torus) {
+          const Vector3d q = p - f.axis_o;
+          const Vector3d qp = q - q.dot(f.axis_d) * f.axis_d;
+          n = (q - f.torus_R * qp.normalized()).normalized();
+        }
+        const Vector3d view = -ray.normalized();
+        if (n.dot(view) < 0) n -= 2 * n.dot(view) * view;  // silhouette: keep it visible
+        double albedo = f.albedo;
+        int owner = -1;
+        switch (f.shade) {
+          case Shade::Marker: {
+            const double qa = std::abs(a), qb = std::abs(b);
+            if (qa <= f.half_L && qb <= f.half_L) {
+              const int cells = f.bits->rows;
+              const int col = std::clamp(static_cast<int>((a + f.half_L) / (2 * f.half_L) * cells), 0, cells - 1);
+              const int row = std::clamp(static_cast<int>((f.half_L - b) / (2 * f.half_L) * cells), 0, cells - 1);
+              albedo = f.bits->at<std::uint8_t>(row, col) ? kWhite : kBlack;
+              owner = f.marker;
+            } else if (qa <= f.half_q && qb <= f.half_q) {
+              albedo = kWhite;
+            }
+            break;
+          }
+          case Shade::Fabric:
+            if (a >= f.fabric_lo && a <= f.fabric_hi) albedo = f.fabric_albedo * weave(a, b + f.tex_y0);
+            break;
+          default:
+            break;
+        }
+        double value = albedo * (ambient + diffuse * std::max(0.0, n.dot(L)));
+        if (f.specular > 0) {
+          const double nh = n.dot((L + view).normalized());
+          if (nh > 0) value += f.specular * std::pow(nh, f.shininess);
+        }
+        rad[I] = static_cast<float>(value);
+        dep[I] = static_cast<float>(t);
+        own[I] = owner;
+      }
+    }
+  }
+
+  // Marker visibility: visible samples over the projected area (pinhole canvas).
+  for (std::size_t fi = 0; fi < facets.size(); ++fi) {
+    const Facet& f = facets[fi];
+    if (f.shade != Shade::Marker) continue;
+    MarkerTruth& t = frame.markers[f.marker];
+    if (!t.facing) continue;
+    std::array<Vector2d, 4> q;
+    bool behind = false;
+    const auto corners = vision::markerCorners(2 * f.half_L);
+    for (int i = 0; i < 4; ++i) {
+      const Vector3d p = t.T_c_marker * corners[i];
+      if (p.z() < near) behind = true;
+      const double x = p.x() / p.z(), y = p.y() / p.z();
+      q[i] = {c.uToCanvas(fx * x + skew * y + cx), c.vToCanvas(fy * y + cy)};
+    }
+    if (behind) continue;
+    double area = 0, imin = 1e18, imax = -1e18, jmin = 1e18, jmax = -1e18;
+    for (int i = 0; i < 4; ++i) {
+      const Vector2d& a = q[i];
+      const Vector2d& b = q[(i + 1) % 4];
+      area += a.x() * b.y() - b.x() * a.y();
+      imin = std::min(imin, a.x());
+      imax = std::max(imax, a.x());
+      jmin = std::min(jmin, a.y());
+      jmax = std::max(jmax, a.y());
+    }
+    area = 0.5 * std::abs(area);
+    const int i0 = std::max(0, static_cast<int>(std::floor(imin))),
+              i1 = std::min(c.W - 1, static_cast<int>(std::ceil(imax))),
+              j0 = std::max(0, static_cast<int>(std::floor(jmin))),
+              j1 = std::min(c.H - 1, static_cast<int>(std::ceil(jmax)));
+    long visible = 0;
+    for (int J = j0; J <= j1; ++J) {
+      const int* own = c.owner.ptr<int>(J);
+      const std::uint8_t* in = c.distorted ? c.in_image.ptr<std::uint8_t>(J) : nullptr;
+      for (int I = i0; I <= i1; ++I)
+        if (own[I] == f.marker && (!in || in[I])) ++visible;
+    }
+    t.visibility = area > 0 ? std::min(1.0, visible / area) : 0;
+  }
+
+  // Lens distortion, area averaging, blur, illumination, noise, quantisation.
+  const int w = camera_.width, h = camera_.height;
+  cv::Mat sub;
+  if (c.distorted)
+    cv::remap(c.radiance, sub, c.map_x, c.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  else
+    sub = c.radiance;
+  cv::Mat img;
+  if (s > 1)
+    cv::resize(sub, img, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  else
+    img = sub.clone();
+  const NoiseModel& nm = options_.noise;
+  if (nm.blur_sigma > 0)
+    cv::GaussianBlur(img, img, cv::Size(0, 0), nm.blur_sigma, nm.blur_sigma, cv::BORDER_REPLICATE);
+  img = img.mul(c.illumination);
+  if (nm.offset != 0) img += nm.offset;
+  if (nm.sigma > 0) {
+    cv::Mat noise(h, w, CV_32F);
+    cv::RNG rng(seed ^ 0x9e3779b97f4a7c15ull);
+    rng.fill(noise, cv::RNG::NORMAL, 0, nm.sigma);
+    img += noise;
+  }
+  img.convertTo(frame.image, CV_8U);
+  return frame;
+}
+
+StereoRenderer::StereoRenderer(const vision::StereoCamera& stereo, RenderOptions options)
+    : left_(stereo.left, options), right_(stereo.right, options), T_l_r_(stereo.T_l_r) {}
+
+StereoFrame StereoRenderer::render(const Scene& scene, const geom::Pose& T_r_l,
+                                   std::uint64_t seed) const {
+  return {left_.render(scene, T_r_l, seed),
+          right_.render(scene, T_r_l * T_l_r_, seed * 6364136223846793005ull + 1442695040888963407ull)};
+}
+
+}  // namespace stentsew::sim
