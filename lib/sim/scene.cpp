@@ -7,7 +7,7 @@ namespace stentsew::sim {
 void addDriver(Scene& scene, const cell::CellConfig& cell, int index, const geom::Pose& T_r_d,
                std::optional<HeldNeedle> needle, double open_gap) {
   if (index < 0 || index > 1) throw std::invalid_argument("addDriver: index must be 0 or 1");
-  const cell::NeedleDriver& nd = cell.needle_drivers[index];
+  const cell::NeedleDriverConfig& nd = cell.needle_drivers[index];
   const std::string name = index == 0 ? "A" : "B";
   const geom::Pose T_r_ee = T_r_d * nd.T_ee_d.inverse();
   const geom::Pose T_r_a = T_r_ee * nd.adaptor.T_ee_adaptor;
