@@ -55,27 +55,34 @@ MarkerPose estimateMarkerPose(const MarkerObservation& marker, double length,
   RefinementView view{&camera, geom::Pose::Identity(),
                       std::vector<Eigen::Vector3d>(corners.begin(), corners.end()),
                       std::vector<Eigen::Vector2d>(marker.corners.begin(), marker.corners.end())};
-  std::vector<std::pair<double, geom::Pose>> solutions;
+  // IPPE's two solutions, each refined; the ambiguity is judged on the unrefined pair (the
+  // refinement may carry both to the same minimum when the square is seen frontally).
+  struct Solution {
+    double rms_raw, rms;
+    geom::Pose raw, refined;
+  };
+  std::vector<Solution> solutions;
   for (std::size_t s = 0; s < rvecs.size(); ++s) {
-    geom::Pose T = fromRvecTvec(rvecs[s], tvecs[s]);
-    if (!geom::isFinite(T) || T.translation().z() <= 0) continue;
+    const geom::Pose raw = fromRvecTvec(rvecs[s], tvecs[s]);
+    if (!geom::isFinite(raw) || raw.translation().z() <= 0) continue;
+    geom::Pose T = raw;
     const RefinementResult r = refinePose({view}, T, 10);
     if (!std::isfinite(r.rms)) continue;
-    solutions.emplace_back(r.rms, T);
+    solutions.push_back({reprojectionRms(view.points_b, view.pixels, raw, camera), r.rms, raw, T});
   }
   if (solutions.empty()) return out;
   std::sort(solutions.begin(), solutions.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+            [](const Solution& a, const Solution& b) { return a.rms < b.rms; });
   out.ok = true;
-  out.T_c_mk = solutions[0].second;
-  out.reprojection_rms = solutions[0].first;
+  out.T_c_mk = solutions[0].refined;
+  out.reprojection_rms = solutions[0].rms;
   if (solutions.size() > 1) {
-    out.T_c_mk_alt = solutions[1].second;
-    out.reprojection_rms_alt = solutions[1].first;
-    // Both starts may descend to the same minimum: then there is no second solution.
-    const bool distinct = geom::poseError(out.T_c_mk, out.T_c_mk_alt).rotation > 1e-3;
-    out.ambiguous = distinct && solutions[1].first < std::max(options.ambiguity_ratio * solutions[0].first,
-                                                              options.ambiguity_px);
+    const bool merged = geom::poseError(solutions[0].refined, solutions[1].refined).rotation < 1e-3;
+    out.T_c_mk_alt = merged ? solutions[1].raw : solutions[1].refined;
+    out.reprojection_rms_alt = merged ? solutions[1].rms_raw : solutions[1].rms;
+    const double lo = std::min(solutions[0].rms_raw, solutions[1].rms_raw);
+    const double hi = std::max(solutions[0].rms_raw, solutions[1].rms_raw);
+    out.ambiguous = hi < std::max(options.ambiguity_ratio * lo, options.ambiguity_px);
   } else {
     out.T_c_mk_alt = out.T_c_mk;
     out.reprojection_rms_alt = out.reprojection_rms;
