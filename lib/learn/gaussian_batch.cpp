@@ -34,34 +34,48 @@ bool GaussianBatch::set(const Gmm& gmm) {
   return true;
 }
 
-void GaussianBatch::weightedLogDensities(const Eigen::MatrixXd& Xt, Eigen::MatrixXd& out) {
+void GaussianBatch::weightedLogDensities(const Eigen::MatrixXd& X, Eigen::MatrixXd& out) {
   const auto K = static_cast<Eigen::Index>(inverse_factors_.size());
-  out.resize(K, Xt.cols());
-  work_.resize(Xt.rows(), Xt.cols());
+  const Eigen::Index N = X.rows(), D = X.cols();
+  out.resize(N, K);
+  row_.resize(N);
   for (Eigen::Index k = 0; k < K; ++k) {
     const auto uk = static_cast<std::size_t>(k);
-    work_.noalias() = inverse_factors_[uk] * Xt;
-    work_.colwise() -= shifts_[uk];
-    out.row(k) = (-0.5 * work_.colwise().squaredNorm()).array() + constants_[k];
+    const Eigen::MatrixXd& Linv = inverse_factors_[uk];
+    // Squared Mahalanobis distance, accumulated one row of L^-1 (x - mu) at a time.
+    auto q = out.col(k).array();
+    q.setZero();
+    for (Eigen::Index i = 0; i < D; ++i) {
+      row_ = Linv(i, 0) * X.col(0).array() - shifts_[uk][i];
+      for (Eigen::Index j = 1; j <= i; ++j) row_ += Linv(i, j) * X.col(j).array();
+      q += row_.square();
+    }
+    q = constants_[k] - 0.5 * q;
   }
 }
 
 void GaussianBatch::normalise(Eigen::MatrixXd& out, Eigen::VectorXd& log_norm) {
-  const Eigen::Index N = out.cols();
+  const Eigen::Index N = out.rows(), K = out.cols();
   log_norm.resize(N);
-  for (Eigen::Index n = 0; n < N; ++n) {
-    auto column = out.col(n);
-    const double m = column.maxCoeff();
-    if (!std::isfinite(m)) {  // only for samples at overflowing distances from every component
-      log_norm[n] = -std::numeric_limits<double>::infinity();
-      column.setConstant(1.0 / static_cast<double>(out.rows()));
-      continue;
-    }
-    column.array() = (column.array() - m).exp();
-    const double s = column.sum();
-    column /= s;
-    log_norm[n] = m + std::log(s);
+  auto m = log_norm.array();
+  m = out.col(0).array();
+  for (Eigen::Index k = 1; k < K; ++k) m = m.max(out.col(k).array());
+  sum_.setZero(N);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    out.col(k).array() = (out.col(k).array() - m).exp();
+    sum_ += out.col(k).array();
   }
+  row_ = sum_.inverse();
+  for (Eigen::Index k = 0; k < K; ++k) out.col(k).array() *= row_;
+  m += sum_.log();
+  // A row whose largest term is not finite (only at overflowing distances from every
+  // component): log p = -inf, responsibilities uniform.
+  if (!m.isFinite().all())
+    for (Eigen::Index n = 0; n < N; ++n)
+      if (!std::isfinite(m[n])) {
+        m[n] = -std::numeric_limits<double>::infinity();
+        out.row(n).setConstant(1.0 / static_cast<double>(K));
+      }
 }
 
 }  // namespace stentsew::learn::detail

@@ -50,11 +50,10 @@ Eigen::VectorXd Gmm::logDensities(const Eigen::MatrixXd& X) const {
         fmt::format("GMM: samples have {} dimensions, the model {}", X.cols(), dim()));
   detail::GaussianBatch batch;
   batch.set(*this);
-  const Eigen::MatrixXd Xt = X.transpose();
   Eigen::MatrixXd log_weighted;
   Eigen::VectorXd log_norm;
-  batch.weightedLogDensities(Xt, log_weighted);
-  detail::GaussianBatch::normalise(log_weighted, log_norm);
+  batch.weightedLogDensities(X, log_weighted);
+  batch.normalise(log_weighted, log_norm);
   return log_norm;
 }
 
@@ -76,9 +75,9 @@ Eigen::MatrixXd Gmm::responsibilities(const Eigen::MatrixXd& X) const {
   batch.set(*this);
   Eigen::MatrixXd log_weighted;
   Eigen::VectorXd log_norm;
-  batch.weightedLogDensities(X.transpose(), log_weighted);
-  detail::GaussianBatch::normalise(log_weighted, log_norm);
-  return log_weighted.transpose();
+  batch.weightedLogDensities(X, log_weighted);
+  batch.normalise(log_weighted, log_norm);
+  return log_weighted;
 }
 
 }  // namespace stentsew::learn

@@ -21,6 +21,9 @@ struct KMeansResult {
   std::vector<int> labels;         // N, cluster index of each row of X
   std::vector<int> counts;         // K, points per cluster
   int iterations = 0;              // Lloyd iterations run
+  // Distinct centres that seeding found: < K when X has fewer than K distinct rows (the
+  // remaining centres then repeat a row and their clusters are empty).
+  int distinct = 0;
 };
 
 // Seeds K centres by D^2 sampling (first uniformly; each next one with probability
@@ -30,10 +33,13 @@ struct KMeansResult {
 KMeansResult kmeansPlusPlus(const Eigen::MatrixXd& X, int K, unsigned seed,
                             const KMeansOptions& options = {});
 
-// The initial GMM from kmeansPlusPlus: priors = cluster fractions, means = centres,
+// The initial GMM from kmeansPlusPlus (kmeansPlusPlusInit) or from given clusters
+// (gmmFromClusters): priors = cluster fractions, means = centres,
 // covariances = the clusters' (biased) sample covariances plus the regularisation. An
 // empty cluster gets a small prior (1/N, then all renormalised) and the covariance of X.
 Gmm kmeansPlusPlusInit(const Eigen::MatrixXd& X, int K, unsigned seed,
                        const KMeansOptions& options = {});
+Gmm gmmFromClusters(const Eigen::MatrixXd& X, const KMeansResult& clusters,
+                    const KMeansOptions& options = {});
 
 }  // namespace stentsew::learn

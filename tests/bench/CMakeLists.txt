@@ -15,3 +15,8 @@ endfunction()
 stentsew_add_bench(bench_ik ik_bench.cpp LIBS stentsew_robot)
 stentsew_add_bench(bench_plan plan_bench.cpp
   LIBS stentsew_design stentsew_mesh stentsew_plan stentsew_cell)
+stentsew_add_bench(bench_gmm gmm_bench.cpp LIBS stentsew_learn)
+# Driver of gmm_sklearn.py (the cross-check of EM against scikit-learn); not a benchmark.
+add_executable(bench_gmm_fit gmm_fit_driver.cpp)
+target_link_libraries(bench_gmm_fit PRIVATE stentsew_learn)
+target_include_directories(bench_gmm_fit PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -1,0 +1,95 @@
+#include "learn/cross_validation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+namespace stentsew::learn {
+
+CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
+  const Eigen::Index N = X.rows(), D = X.cols();
+  if (N == 0 || D == 0) throw std::invalid_argument("cross-validation: no samples");
+  if (!X.allFinite()) throw std::invalid_argument("cross-validation: samples not finite");
+  if (o.k_min < 1 || o.k_max < o.k_min)
+    throw std::invalid_argument(
+        fmt::format("cross-validation: K range [{}, {}] invalid", o.k_min, o.k_max));
+  if (o.folds < 2 || o.folds > N)
+    throw std::invalid_argument(
+        fmt::format("cross-validation: {} folds for {} samples", o.folds, N));
+
+  // One seeded shuffle; fold f holds positions [f N / F, (f + 1) N / F) of it.
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(N));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::mt19937_64 rng(o.em.seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<Eigen::MatrixXd> train(static_cast<std::size_t>(o.folds)),
+      test(static_cast<std::size_t>(o.folds));
+  for (int f = 0; f < o.folds; ++f) {
+    const Eigen::Index begin = f * N / o.folds, end = (f + 1) * N / o.folds;
+    Eigen::MatrixXd& tr = train[static_cast<std::size_t>(f)];
+    Eigen::MatrixXd& te = test[static_cast<std::size_t>(f)];
+    tr.resize(N - (end - begin), D);
+    te.resize(end - begin, D);
+    Eigen::Index a = 0, b = 0;
+    for (Eigen::Index i = 0; i < N; ++i) {
+      const Eigen::Index row = order[static_cast<std::size_t>(i)];
+      if (i >= begin && i < end)
+        te.row(b++) = X.row(row);
+      else
+        tr.row(a++) = X.row(row);
+    }
+  }
+
+  CvResult r;
+  const double minus_inf = -std::numeric_limits<double>::infinity();
+  double best = minus_inf;
+  std::string degenerate_note;
+  for (int K = o.k_min; K <= o.k_max; ++K) {
+    std::vector<double> scores;
+    int degenerate = 0;
+    bool unfit = false;
+    for (int f = 0; f < o.folds && !unfit; ++f) {
+      const EmResult fit = fitGmm(train[static_cast<std::size_t>(f)], K, o.em);
+      if (!fit.ok()) ++degenerate;
+      if (fit.gmm.components() == 0) {
+        unfit = true;
+        break;
+      }
+      scores.push_back(fit.gmm.meanLogLikelihood(test[static_cast<std::size_t>(f)]));
+    }
+    double mean = minus_inf, se = 0;
+    if (!unfit) {
+      mean = std::accumulate(scores.begin(), scores.end(), 0.0) / scores.size();
+      double ss = 0;
+      for (double s : scores) ss += (s - mean) * (s - mean);
+      se = std::sqrt(ss / (scores.size() - 1) / scores.size());
+    }
+    r.ks.push_back(K);
+    r.held_out_log_likelihood.push_back(mean);
+    r.held_out_standard_error.push_back(se);
+    r.degenerate_folds.push_back(degenerate);
+    if (degenerate > 0)
+      degenerate_note += fmt::format("{}K = {}: {} degenerate fold(s)",
+                                     degenerate_note.empty() ? "" : ", ", K, degenerate);
+    if (mean > best) {
+      best = mean;
+      r.best_k = K;
+    }
+  }
+  if (r.best_k == 0) {
+    r.message = fmt::format("no K in [{}, {}] could be fitted to {} samples", o.k_min, o.k_max, N);
+    return r;
+  }
+  r.message = fmt::format("K = {} (held-out log-likelihood {:.4f} per sample, {}-fold)", r.best_k,
+                          best, o.folds);
+  if (!degenerate_note.empty()) r.message += "; " + degenerate_note;
+  if (o.refit) r.fit = fitGmm(X, r.best_k, o.em);
+  return r;
+}
+
+}  // namespace stentsew::learn

@@ -1,0 +1,98 @@
+#include "learn/cross_validation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "support/gmm_checks.hpp"
+#include "support/gmm_samples.hpp"
+
+namespace stentsew::learn {
+namespace {
+
+// Five-fold CV over K = 2..12 on samples of well-separated 7-D mixtures picks the true K.
+TEST(CrossValidation, PicksTheTrueComponentCount) {
+  for (int true_k : {2, 3, 4, 5, 6}) {
+    for (unsigned seed : {1u, 2u}) {
+      std::mt19937_64 rng(100 * true_k + seed);
+      testing::RandomMixtureOptions o;
+      o.K = true_k;
+      const Gmm truth = testing::randomMixture(rng, o);
+      const auto sample = testing::sampleMixture(truth, 1000, rng);
+      CvOptions cv;
+      cv.em.seed = seed;
+      const CvResult r = selectComponentCount(sample.X, cv);
+      EXPECT_EQ(r.best_k, true_k) << r.message;
+      ASSERT_EQ(r.ks.size(), 11u);
+      ASSERT_EQ(r.held_out_log_likelihood.size(), 11u);
+      for (std::size_t i = 0; i < r.ks.size(); ++i) {
+        EXPECT_EQ(r.ks[i], static_cast<int>(i) + 2);
+        EXPECT_TRUE(std::isfinite(r.held_out_log_likelihood[i]));
+      }
+      // Too few components is far worse than the truth (a merged pair of separated
+      // components costs O(1) nats per sample).
+      if (true_k > 2)
+        EXPECT_LT(r.held_out_log_likelihood[static_cast<std::size_t>(true_k - 3)],
+                  r.held_out_log_likelihood[static_cast<std::size_t>(true_k - 2)] - 0.1);
+      ASSERT_EQ(r.fit.gmm.components(), true_k);
+      EXPECT_TRUE(testing::isValidGmm(r.fit.gmm));
+      // The held-out score of the truth itself is an upper reference for any fitted K
+      // within a few standard errors.
+      const double truth_score = truth.meanLogLikelihood(sample.X);
+      const double best = *std::max_element(r.held_out_log_likelihood.begin(),
+                                            r.held_out_log_likelihood.end());
+      EXPECT_LT(best, truth_score + 0.2) << r.message;
+    }
+  }
+}
+
+TEST(CrossValidation, ReproducibleAndIndependentOfRowOrderOnlyThroughTheSeed) {
+  std::mt19937_64 rng(77);
+  const Eigen::MatrixXd X = testing::demonstrationLikeData(rng);
+  CvOptions cv;
+  cv.k_max = 6;
+  const CvResult a = selectComponentCount(X, cv), b = selectComponentCount(X, cv);
+  EXPECT_EQ(a.best_k, b.best_k);
+  EXPECT_EQ(a.held_out_log_likelihood, b.held_out_log_likelihood);
+  for (double v : a.held_out_log_likelihood) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_GE(a.best_k, 2);
+}
+
+TEST(CrossValidation, TooFewSamplesForLargeKIsReportedNotNaN) {
+  std::mt19937_64 rng(5);
+  const auto sample = testing::sampleMixture(testing::randomMixture(rng), 10, rng);
+  CvOptions cv;  // 8 training samples per fold, K up to 12
+  const CvResult r = selectComponentCount(sample.X, cv);
+  ASSERT_EQ(r.held_out_log_likelihood.size(), 11u);
+  for (std::size_t i = 0; i < r.ks.size(); ++i) {
+    EXPECT_FALSE(std::isnan(r.held_out_log_likelihood[i])) << "K " << r.ks[i];
+    if (r.ks[i] > 8) {
+      EXPECT_EQ(r.held_out_log_likelihood[i], -std::numeric_limits<double>::infinity());
+      EXPECT_EQ(r.degenerate_folds[i], 1) << "the first fold fails, the rest are not tried";
+    }
+  }
+  EXPECT_GE(r.best_k, 2);
+  EXPECT_LE(r.best_k, 8);
+  EXPECT_NE(r.message.find("degenerate"), std::string::npos) << r.message;
+}
+
+TEST(CrossValidation, RejectsInvalidOptions) {
+  const Eigen::MatrixXd X = Eigen::MatrixXd::Random(30, 2);
+  CvOptions cv;
+  cv.k_min = 0;
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);
+  cv = {};
+  cv.k_max = 1;
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);
+  cv = {};
+  cv.folds = 1;
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);
+  cv.folds = 31;
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);
+  EXPECT_THROW(selectComponentCount(Eigen::MatrixXd(0, 2)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stentsew::learn
