@@ -1,0 +1,332 @@
+#include "sim/sim_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "geom/so3.hpp"
+#include "robot/kinematics.hpp"
+
+namespace stentsew::sim {
+
+const char* toString(SimEvent::Kind kind) {
+  switch (kind) {
+    case SimEvent::Capture: return "capture";
+    case SimEvent::ClosedEmpty: return "closed empty";
+    case SimEvent::Release: return "release";
+    case SimEvent::HandoverMissedDropped: return "handover missed (needle dropped)";
+    case SimEvent::HandoverMissedInFabric: return "handover missed (needle left in fabric)";
+    case SimEvent::Entry: return "entry";
+    case SimEvent::Exit: return "exit";
+    case SimEvent::Through: return "through";
+    case SimEvent::Tight: return "tight";
+  }
+  return "unknown";
+}
+
+std::uint64_t streamSeed(unsigned seed, std::uint64_t stream) {
+  std::uint64_t z = (static_cast<std::uint64_t>(seed) << 32) ^ (stream * 0x9E3779B97F4A7C15ull);
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+namespace {
+
+Eigen::Vector3d randomUnitVector(std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Vector3d v;
+  do {
+    v = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  } while (v.norm() < 1e-9);
+  return v.normalized();
+}
+
+enum Stream : std::uint64_t { kRegistration = 1, kRepeatability = 2, kSlip = 5, kSlack = 6,
+                              kEntangle = 7, kSensor = 8, kCamera = 9 };
+
+}  // namespace
+
+geom::Pose drawRegistrationError(double position, double rotation, std::mt19937_64& rng) {
+  const Eigen::Vector3d axis = randomUnitVector(rng);
+  const Eigen::Vector3d dir = randomUnitVector(rng);
+  return geom::makePose(geom::expSO3(rotation * axis), position * dir);
+}
+
+vision::NeedleOffset drawSlip(double translation, double rotation, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  vision::NeedleOffset o;
+  o.tx = translation * u(rng);
+  o.rx = rotation * u(rng);
+  o.ry = rotation * u(rng);
+  o.rz = rotation * u(rng);
+  return o;
+}
+
+SimWorld::SimWorld(const cell::CellConfig& cell, const SimNoise& noise,
+                   const design::DesignTruth& truth, unsigned seed, const SimOptions& options)
+    : cell_(cell),
+      noise_(noise),
+      options_(options),
+      rng_slip_(streamSeed(seed, kSlip)),
+      rng_slack_(streamSeed(seed, kSlack)),
+      rng_entangle_(streamSeed(seed, kEntangle)),
+      rng_sensor_(streamSeed(seed, kSensor)),
+      rng_camera_(streamSeed(seed, kCamera)),
+      fabric_(truth),
+      tracker_(fabric_, options.needle),
+      thread_(options.thread) {
+  if (!(options_.step > 0)) throw std::invalid_argument("SimWorld: step must be > 0");
+  std::mt19937_64 rng_registration(streamSeed(seed, kRegistration));
+  SimArmOptions arm_options = options_.arm;
+  arm_options.repeatability = noise_.arm_repeatability;
+  arm_options.correlation_time = noise_.arm_correlation_time;
+  for (int i = 0; i < 3; ++i) {
+    const cell::Arm& a = cell_.arms[i];
+    T_w_r_true_[i] = a.T_w_base * drawRegistrationError(noise_.registration_position,
+                                                        noise_.registration_rotation,
+                                                        rng_registration);
+    const Eigen::VectorXd q0 = options_.q_initial[i].size() ? options_.q_initial[i] : a.q_home;
+    arms_.emplace_back(a.model, q0, arm_options, streamSeed(seed, kRepeatability + 16 * i));
+    T_w_ee_[i] = T_w_r_true_[i] * arms_[i].T_r_ee_true();
+  }
+  capture_tolerance_ = std::isnan(options_.capture_tolerance)
+                           ? cell_.needle_drivers[0].max_opening / 2
+                           : options_.capture_tolerance;
+  capture_samples_n_ = options_.needle.arcPoints(181);
+  // Driver A holds the needle, driver B is open.
+  jaws_[0].opening = options_.needle.wire_diameter;
+  jaws_[0].closing = true;
+  jaws_[0].decided = true;
+  jaws_[1].opening = cell_.needle_drivers[1].max_opening;
+  T_d_n_[0] = vision::T_d_n(options_.needle, options_.initial_offset);
+  T_d_n_[1] = geom::Pose::Identity();
+  updateNeedlePose();
+}
+
+void SimWorld::addObserver(std::function<void(const SimWorld&)> observer) {
+  observers_.push_back(std::move(observer));
+}
+
+void SimWorld::advanceTo(double t) {
+  while (time() < t - 1e-12) step();
+}
+
+void SimWorld::step() {
+  const double dt = options_.step;
+  ++steps_;
+  for (int i = 0; i < 3; ++i) {
+    arms_[i].step(dt);
+    T_w_ee_[i] = T_w_r_true_[i] * arms_[i].T_r_ee_true();
+  }
+  updateNeedlePose();
+  for (int i = 0; i < 2; ++i) stepJaw(i, dt);
+  updateNeedlePose();
+
+  const geom::Pose T_m_w = T_w_m().inverse();
+  const StitchTracker::Event e = tracker_.update(time(), T_m_w * T_w_n_);
+  const Eigen::Vector3d swage_m = T_m_w * (T_w_n_ * options_.needle.swage());
+  if (e != StitchTracker::Event::None) {
+    StitchRecord& r = tracker_.records().back();
+    SimEvent ev;
+    ev.t = time();
+    ev.slot = r.slot;
+    if (e == StitchTracker::Event::Entry) {
+      ev.kind = SimEvent::Entry;
+      std::normal_distribution<double> slack(0.0, 1.0);
+      r.slack = noise_.fabric_slack * slack(rng_slack_);
+    } else if (e == StitchTracker::Event::Exit) {
+      ev.kind = SimEvent::Exit;
+    } else {
+      ev.kind = SimEvent::Through;
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      r.entangled = u(rng_entangle_) < noise_.entanglement_rate;
+      thread_.stitchThrough(r.entry_m, r.exit_m, swage_m, r.entangled);
+    }
+    events_.push_back(ev);
+  }
+  if (thread_.update(swage_m) && !tracker_.records().empty()) {
+    StitchRecord& r = tracker_.records().back();
+    r.tightened = true;
+    r.t_tight = time();
+    SimEvent ev;
+    ev.t = time();
+    ev.kind = SimEvent::Tight;
+    ev.slot = r.slot;
+    events_.push_back(ev);
+  }
+  for (const auto& o : observers_) o(*this);
+}
+
+void SimWorld::closeJaw(int i) {
+  Jaw& j = jaws_.at(i);
+  if (j.closing) return;
+  j.closing = true;
+  j.decided = false;
+}
+
+void SimWorld::openJaw(int i) {
+  Jaw& j = jaws_.at(i);
+  if (!j.closing) return;
+  j.closing = false;
+  if (holds_[i]) release(i);
+}
+
+cell::JawState SimWorld::jawState(int i) const {
+  const Jaw& j = jaws_.at(i);
+  const double max_opening = cell_.needle_drivers.at(i).max_opening;
+  if (j.closing) {
+    const double stop = holds_[i] ? options_.needle.wire_diameter : 0.0;
+    return j.opening <= stop + 1e-12 ? cell::JawState::Closed : cell::JawState::Closing;
+  }
+  return j.opening >= max_opening - 1e-12 ? cell::JawState::Open : cell::JawState::Opening;
+}
+
+void SimWorld::stepJaw(int i, double dt) {
+  Jaw& j = jaws_[i];
+  const double max_opening = cell_.needle_drivers[i].max_opening;
+  const double rate = max_opening / options_.jaw_time;
+  if (!j.closing) {
+    j.opening = std::min(max_opening, j.opening + rate * dt);
+    return;
+  }
+  const double wire = options_.needle.wire_diameter;
+  if (holds_[i]) return;  // clamped on the wire
+  const double next = std::max(0.0, j.opening - rate * dt);
+  if (!j.decided && next <= wire) {
+    j.decided = true;
+    if (tryCapture(i)) {
+      j.opening = wire;
+      return;
+    }
+    SimEvent ev;
+    ev.t = time();
+    ev.kind = SimEvent::ClosedEmpty;
+    ev.driver = i;
+    events_.push_back(ev);
+  }
+  j.opening = next;
+}
+
+bool SimWorld::tryCapture(int i) {
+  const geom::Pose T_d_w = T_w_d(i).inverse();
+  const geom::Pose T_dn = T_d_w * T_w_n_;
+  const vision::JawModel& jm = options_.jaws;
+  const double x_lo = -jm.jaw_length + jm.tip_overhang, x_hi = jm.tip_overhang;
+  int best = -1;
+  double best_y = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < static_cast<int>(capture_samples_n_.size()); ++k) {
+    const Eigen::Vector3d p = T_dn * capture_samples_n_[k];
+    if (p.x() < x_lo || p.x() > x_hi || std::abs(p.z()) > jm.jaw_width / 2) continue;
+    if (std::abs(p.y()) <= capture_tolerance_ && std::abs(p.y()) < best_y)
+      best_y = std::abs(p.y()), best = k;
+  }
+  if (best < 0) return false;
+  // The jaws centre the wire and lay it flat across their faces.
+  const Eigen::Vector3d p = T_dn * capture_samples_n_[best];
+  const double phi = options_.needle.arc * best / (capture_samples_n_.size() - 1.0);
+  const Eigen::Vector3d t = T_dn.linear() * options_.needle.tangent(phi);
+  Eigen::Vector3d t_flat = t - t.dot(Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitY();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (t_flat.norm() > 1e-6) R = Eigen::Quaterniond::FromTwoVectors(t, t_flat.normalized()).toRotationMatrix();
+  geom::Pose centre = geom::Pose::Identity();
+  centre.linear() = R;
+  centre.translation() = Eigen::Vector3d(p.x(), 0, p.z()) - R * p;  // p -> (x, 0, z)
+  const vision::NeedleOffset slip =
+      drawSlip(noise_.slip_translation, noise_.slip_rotation, rng_slip_);
+  T_d_n_[i] = vision::offsetPose(slip) * centre * T_dn;
+  holds_[i] = true;
+  holder_ = i;
+  place_ = NeedlePlace::Held;
+  SimEvent ev;
+  ev.t = time();
+  ev.kind = SimEvent::Capture;
+  ev.driver = i;
+  ev.slip = slip;
+  events_.push_back(ev);
+  updateNeedlePose();
+  return true;
+}
+
+void SimWorld::release(int i) {
+  holds_[i] = false;
+  SimEvent ev;
+  ev.t = time();
+  ev.driver = i;
+  ev.kind = SimEvent::Release;
+  events_.push_back(ev);
+  const int other = 1 - i;
+  if (holds_[other]) {
+    if (holder_ == i) {
+      T_d_n_[other] = T_w_d(other).inverse() * T_w_n_;
+      holder_ = other;
+    }
+    return;
+  }
+  holder_ = -1;
+  if (tracker_.inFabric()) {
+    place_ = NeedlePlace::InFabric;
+    T_m_n_pinned_ = T_w_m().inverse() * T_w_n_;
+    ev.kind = SimEvent::HandoverMissedInFabric;
+  } else {
+    place_ = NeedlePlace::Free;
+    T_w_n_.translation().z() = 0;  // on the table
+    ev.kind = SimEvent::HandoverMissedDropped;
+  }
+  events_.push_back(ev);
+}
+
+void SimWorld::updateNeedlePose() {
+  if (place_ == NeedlePlace::Held && holder_ >= 0)
+    T_w_n_ = T_w_d(holder_) * T_d_n_[holder_];
+  else if (place_ == NeedlePlace::InFabric)
+    T_w_n_ = T_w_m() * T_m_n_pinned_;
+}
+
+void SimWorld::placeNeedleFree(const geom::Pose& T_w_n) {
+  holds_ = {false, false};
+  holder_ = -1;
+  place_ = NeedlePlace::Free;
+  T_w_n_ = T_w_n;
+}
+
+void SimWorld::placeNeedleOnMandrel(const geom::Pose& T_m_n) {
+  holds_ = {false, false};
+  holder_ = -1;
+  place_ = NeedlePlace::InFabric;
+  T_m_n_pinned_ = T_m_n;
+  updateNeedlePose();
+}
+
+geom::Pose SimWorld::T_d_n(int driver) const {
+  if (!holds_.at(driver)) throw std::logic_error("SimWorld::T_d_n: the driver does not hold the needle");
+  if (driver == holder_) return T_d_n_[driver];
+  return T_w_d(driver).inverse() * T_w_n_;
+}
+
+cell::Wrench SimWorld::sensorWrench() const {
+  cell::Wrench w;
+  w.t = time();
+  if (thread_.tension() <= 0) return w;
+  const geom::Pose T_w_f = T_w_ee_[2] * cell_.force_sensor.T_ee_f;
+  const geom::Pose T_f_m = T_w_f.inverse() * T_w_m();
+  w.force = T_f_m.linear() * thread_.force_m();
+  w.torque = (T_f_m * thread_.contact_m()).cross(w.force);
+  return w;
+}
+
+StitchScore SimWorld::scoreAttempt(double t_begin, double t_end) const {
+  const StitchRecord* last = nullptr;
+  int punctures = 0;
+  for (const auto& r : tracker_.records())
+    if (r.t_entry >= t_begin && r.t_entry <= t_end) last = &r, ++punctures;
+  bool missed = false;
+  for (const auto& e : events_)
+    if (e.t >= t_begin && e.t <= t_end &&
+        (e.kind == SimEvent::HandoverMissedDropped || e.kind == SimEvent::HandoverMissedInFabric))
+      missed = true;
+  return scoreStitch(last, punctures, missed);
+}
+
+}  // namespace stentsew::sim
