@@ -37,11 +37,12 @@ std::vector<bool> debounce(const std::vector<double>& t, const std::vector<bool>
   }
   // The initial state is that of the first run long enough to count (the raw first state
   // when none is).
+  const double eps = 1e-9;  // time stamps are sums of frame periods
   bool current = state[0];
   for (const Run& r : runs)
-    if (r.duration >= debounce_s) { current = r.state; break; }
+    if (r.duration >= debounce_s - eps) { current = r.state; break; }
   for (const Run& r : runs) {
-    if (r.state != current && r.duration >= debounce_s) current = r.state;
+    if (r.state != current && r.duration >= debounce_s - eps) current = r.state;
     for (std::size_t i = r.begin; i < r.end; ++i) out[i] = current;
   }
   return out;
@@ -122,8 +123,9 @@ SegmentationResult segmentTrial(const Trial& trial, const SegmentationOptions& o
     for (std::size_t i = s.begin; i < s.end; ++i) {
       const char h = trial.holder[i];
       if (h == want) continue;
-      const bool near_start = s.begin > 0 && trial.t[i] - trial.t[s.begin] < options.holder_tolerance_s;
-      const bool near_end = s.end < n && trial.t[s.end] - trial.t[i] <= options.holder_tolerance_s;
+      const double tol = options.holder_tolerance_s + 1e-9;
+      const bool near_start = s.begin > 0 && trial.t[i] - trial.t[s.begin] <= tol;
+      const bool near_end = s.end < n && trial.t[s.end] - trial.t[i] <= tol;
       if ((near_start || near_end) && (h == 'A' || h == 'B')) continue;
       return failure(i, fmt::format("holder {} during primitive {}: Table I has the needle with {}",
                                     h, s.primitive, want));

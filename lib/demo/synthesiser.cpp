@@ -230,13 +230,16 @@ void addGlitches(Random& rng, Trial& tr, const std::vector<std::size_t>& events,
   const std::size_t n = tr.size();
   const std::size_t len_max = std::size_t(std::floor(0.1 * rate + 1e-9));
   if (len_max == 0 || n < 10) return;
-  const double clear = 0.5;  // s, from any event and the trial's ends
+  const double clear = 0.5;  // s, from any event, any other glitch and the trial's ends
+  std::vector<std::size_t> placed;
   for (int g = 0, tries = 0; g < 3 && tries < 100; ++tries) {
     const std::size_t i = 1 + rng.index(n - 2 - len_max);
     const std::size_t len = 1 + rng.index(len_max);
     bool ok = tr.t[i] > clear && tr.t[i + len] < tr.t.back() - clear;
     for (std::size_t e : events) ok = ok && std::abs(tr.t[i] - tr.t[e]) > clear;
+    for (std::size_t e : placed) ok = ok && std::abs(tr.t[i] - tr.t[e]) > clear;
     if (!ok) continue;
+    placed.push_back(i);
     auto& jaw = rng.uniform() < 0.5 ? tr.jaw_A : tr.jaw_B;
     for (std::size_t k = i; k < i + len; ++k) jaw[k] = !jaw[k];
     ++g;
