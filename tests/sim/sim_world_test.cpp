@@ -1,0 +1,209 @@
+// The simulated world through its drivers: registration error magnitudes, what state()
+// reports (encoders and nominal FK, not the true base), command refusal, injected faults,
+// the clock pacing the simulation, and determinism.
+#include "sim/sim_world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cell/io.hpp"
+#include "geom/so3.hpp"
+#include "robot/kinematics.hpp"
+#include "sim/sim_cell.hpp"
+#include "sim_fixtures.hpp"
+
+namespace stentsew::sim {
+namespace {
+
+class SimWorldTest : public ::testing::Test {
+ protected:
+  cell::CellConfig cell = cell::readCellConfig(test::defaultCellFile());
+  design::DesignTruth truth = test::analyticTruth();
+};
+
+TEST_F(SimWorldTest, RegistrationErrorHasTheModelsMagnitudeInRandomDirections) {
+  const SimNoise noise;
+  Eigen::Vector3d mean_dir = Eigen::Vector3d::Zero(), mean_axis = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    SimWorld world(cell, noise, truth, seed);
+    for (int i = 0; i < 3; ++i) {
+      const geom::Pose T_err = cell.arms[i].T_w_base.inverse() * world.T_w_base_true(i);
+      EXPECT_NEAR(T_err.translation().norm(), 0.002, 1e-12);
+      EXPECT_NEAR(geom::rotationAngle(T_err.linear()), M_PI / 180, 1e-9);
+      mean_dir += T_err.translation().normalized();
+      mean_axis += geom::logSO3(T_err.linear()).normalized();
+      ++n;
+    }
+    // Each arm gets its own error.
+    EXPECT_FALSE(world.T_w_base_true(0).isApprox(cell.arms[0].T_w_base * cell.arms[1].T_w_base.inverse() * world.T_w_base_true(1)));
+  }
+  // Uniform directions: the mean of n unit vectors has norm ~ 1/sqrt(n) (0.09 here).
+  EXPECT_LT((mean_dir / n).norm(), 0.3);
+  EXPECT_LT((mean_axis / n).norm(), 0.3);
+  // Other magnitudes scale exactly.
+  SimNoise big = noise;
+  big.registration_position = 0.005;
+  big.registration_rotation = 0.05;
+  SimWorld world(cell, big, truth, 3);
+  const geom::Pose T_err = cell.arms[2].T_w_base.inverse() * world.T_w_base_true(2);
+  EXPECT_NEAR(T_err.translation().norm(), 0.005, 1e-12);
+  EXPECT_NEAR(geom::rotationAngle(T_err.linear()), 0.05, 1e-9);
+}
+
+TEST_F(SimWorldTest, StateReportsEncodersAndNominalKinematicsNotTheTrueBase) {
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, 4);
+  for (int i = 0; i < 3; ++i) {
+    cell::ArmState s;
+    ASSERT_TRUE(sim.drivers.arms[i]->state(s).ok());
+    const SimArm& arm = sim.world->arm(i);
+    EXPECT_EQ(s.q, arm.q());
+    EXPECT_TRUE(s.T_r_ee.isApprox(robot::forwardKinematics(cell.arms[i].model, s.q), 1e-12));
+    // The true flange differs from the nominal cell's prediction by the registration
+    // error (2 mm, 1 deg at the base: at least ~2 mm minus the lever of the rotation) and
+    // the repeatability deviation.
+    const geom::Pose predicted = cell.arms[i].T_w_base * s.T_r_ee;
+    const double d = (predicted.translation() - sim.world->T_w_ee(i).translation()).norm();
+    const double lever = s.T_r_ee.translation().norm();
+    EXPECT_GT(d, 0.0);
+    EXPECT_LT(d, 0.002 + lever * M_PI / 180 + 0.001);
+    const geom::Pose exact = sim.world->T_w_base_true(i) * arm.T_r_ee_true();
+    EXPECT_TRUE(exact.isApprox(sim.world->T_w_ee(i), 1e-12));
+  }
+  EXPECT_EQ(sim.drivers.arm('B').name(), "B");
+  EXPECT_EQ(sim.drivers.arm('C').model().dof(), 7);
+}
+
+TEST_F(SimWorldTest, CommandsOutsideTheLimitsAreRefusedAndReachableOnesReached) {
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, 5);
+  cell::ArmDriver& a = sim.drivers.arm('A');
+  const robot::JointLimits lim = a.model().limits();
+  Eigen::VectorXd q = cell.armA().q_home;
+  q[3] = lim.upper[3] + 0.01;
+  cell::Status s = a.commandJoints(q, 1.0);
+  EXPECT_EQ(s.fault, cell::FaultKind::Refused);
+  EXPECT_NE(s.message.find("joint 4"), std::string::npos) << s.message;
+  EXPECT_EQ(a.commandJoints(Eigen::VectorXd::Zero(6), 1.0).fault, cell::FaultKind::Refused);
+  EXPECT_EQ(a.commandJoints(cell.armA().q_home, -1).fault, cell::FaultKind::Refused);
+  EXPECT_EQ(sim.world->arm(0).target(), cell.armA().q_home);  // nothing moved
+  // Far out of reach: refused.
+  geom::Pose far = geom::Pose::Identity();
+  far.translation() = Eigen::Vector3d(3, 0, 0);
+  EXPECT_EQ(a.commandPose(far, 1.0).fault, cell::FaultKind::Refused);
+  // A pose 3 cm from the current one is reached, as the controller sees it (nominal FK).
+  cell::ArmState st;
+  ASSERT_TRUE(a.state(st).ok());
+  geom::Pose goal = st.T_r_ee;
+  goal.translation() += Eigen::Vector3d(0.02, -0.01, 0.02);
+  ASSERT_TRUE(a.commandPose(goal, 1.0).ok());
+  sim.drivers.clock->sleepUntil(sim.drivers.clock->now() + 2.0);
+  ASSERT_TRUE(a.state(st).ok());
+  EXPECT_FALSE(st.moving);
+  EXPECT_LT((st.T_r_ee.translation() - goal.translation()).norm(), 1e-4);
+}
+
+TEST_F(SimWorldTest, ClockPacesTheSimulation) {
+  SimOptions o;
+  o.step = 0.002;
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, 6, o);
+  cell::Clock& clock = *sim.drivers.clock;
+  EXPECT_EQ(clock.now(), 0.0);
+  clock.sleepUntil(0.5);
+  EXPECT_NEAR(clock.now(), 0.5, 1e-12);
+  EXPECT_EQ(sim.world->steps(), 250);
+  clock.sleepUntil(0.1);  // the past: returns at once
+  EXPECT_EQ(sim.world->steps(), 250);
+  clock.sleepUntil(0.5031);  // not a step multiple: the first step at or after it
+  EXPECT_NEAR(clock.now(), 0.504, 1e-12);
+}
+
+TEST_F(SimWorldTest, InjectedFaultsAreReportedThroughTheInterfaces) {
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, 7);
+  SimWorld& w = *sim.world;
+  w.faults().arm_unresponsive[1] = {0.25, 0.5};
+  w.faults().arm_refuse_commands[2] = 1;
+  w.faults().needle_driver_unresponsive[0] = {0.0, 0.15};
+  w.faults().force_unresponsive = {1.0, 1.2};
+  cell::JawState jaw;
+  cell::Status s = sim.drivers.needleDriver('A').state(jaw);
+  EXPECT_EQ(s.fault, cell::FaultKind::Timeout);
+  EXPECT_EQ(s.device, "needle driver A");
+  EXPECT_NEAR(w.time(), w.options().driver_timeout, 1e-9);  // the call blocked
+  EXPECT_EQ(sim.drivers.needleDriver('A').state(jaw).fault, cell::FaultKind::Timeout);
+  EXPECT_TRUE(sim.drivers.needleDriver('A').state(jaw).ok());
+  EXPECT_EQ(jaw, cell::JawState::Closed);
+  cell::ArmState st;
+  EXPECT_TRUE(sim.drivers.arm('B').state(st).ok());
+  sim.drivers.clock->sleepUntil(0.3);
+  EXPECT_EQ(sim.drivers.arm('B').state(st).fault, cell::FaultKind::Timeout);
+  EXPECT_EQ(sim.drivers.arm('B').commandJoints(cell.armB().q_home, 1).fault, cell::FaultKind::Timeout);
+  sim.drivers.clock->sleepUntil(0.6);
+  EXPECT_TRUE(sim.drivers.arm('B').state(st).ok());
+  EXPECT_EQ(sim.drivers.arm('C').commandJoints(cell.armC().q_home, 1).fault, cell::FaultKind::Refused);
+  EXPECT_TRUE(sim.drivers.arm('C').commandJoints(cell.armC().q_home, 1).ok());
+  cell::Wrench f;
+  EXPECT_TRUE(sim.drivers.force_sensor->read(f).ok());
+  sim.drivers.clock->sleepUntil(1.05);
+  EXPECT_EQ(sim.drivers.force_sensor->read(f).fault, cell::FaultKind::Timeout);
+  w.faults().force_spike = {1.3, 1.4};
+  sim.drivers.clock->sleepUntil(1.35);
+  ASSERT_TRUE(sim.drivers.force_sensor->read(f).ok());
+  EXPECT_NEAR(f.force.z(), 50, 0.2);
+}
+
+TEST_F(SimWorldTest, ForceSensorNoiseMatchesTheModelWithoutLoad) {
+  SimNoise noise;
+  noise.force_sigma = 0.05;
+  SimCell sim = makeSimCell(cell, noise, truth, 8);
+  double sum2 = 0, sum = 0;
+  const int n = 3000;
+  for (int k = 0; k < n; ++k) {
+    cell::Wrench f;
+    ASSERT_TRUE(sim.drivers.force_sensor->read(f).ok());
+    sum += f.force.x();
+    sum2 += f.force.squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / (3 * n)), 0.05, 0.003);
+  EXPECT_NEAR(sum / n, 0.0, 0.005);
+}
+
+// The same seed and commands give bitwise the same trajectories; another seed differs.
+std::vector<double> runScript(const cell::CellConfig& cell, const design::DesignTruth& truth,
+                              unsigned seed) {
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, seed);
+  std::vector<double> trace;
+  std::mt19937 rng(99);  // the command script is the same for every seed
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int k = 0; k < 40; ++k) {
+    for (int i = 0; i < 3; ++i) {
+      Eigen::VectorXd q = cell.arms[i].q_home;
+      for (int j = 0; j < q.size(); ++j) q[j] += u(rng);
+      sim.drivers.arms[i]->commandJoints(q, 0.05);
+    }
+    if (k == 10) sim.drivers.needleDriver('A').open();
+    if (k == 20) sim.drivers.needleDriver('B').close();
+    sim.drivers.clock->sleepUntil(sim.drivers.clock->now() + 0.05);
+    for (int i = 0; i < 3; ++i) {
+      const geom::Pose& T = sim.world->T_w_ee(i);
+      for (int r = 0; r < 3; ++r) trace.push_back(T.translation()[r]);
+      trace.push_back(T.linear()(0, 1));
+    }
+    for (int r = 0; r < 3; ++r) trace.push_back(sim.world->T_w_n().translation()[r]);
+    cell::Wrench f;
+    sim.drivers.force_sensor->read(f);
+    trace.push_back(f.force.x());
+  }
+  return trace;
+}
+
+TEST_F(SimWorldTest, SameSeedGivesIdenticalTrajectories) {
+  const auto a = runScript(cell, truth, 21), b = runScript(cell, truth, 21);
+  const auto c = runScript(cell, truth, 22);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b);
+  EXPECT_FALSE(a == c);
+}
+
+}  // namespace
+}  // namespace stentsew::sim
