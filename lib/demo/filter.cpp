@@ -78,43 +78,64 @@ std::vector<double> filtfilt(const Butterworth& filter, const std::vector<double
   return std::vector<double>(e.begin() + pad, e.begin() + pad + n);
 }
 
+namespace {
+
+// Rotation vectors of R_ref^T R_i, unwrapped along the sequence: among the equivalent
+// vectors w + 2 pi k w/|w| the one nearest the previous sample's is taken.
+std::vector<Eigen::Vector3d> unwrappedLog(const Eigen::Matrix3d& R_ref, const std::vector<geom::Pose>& poses) {
+  std::vector<Eigen::Vector3d> out(poses.size());
+  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    Eigen::Vector3d w = geom::logSO3(R_ref.transpose() * poses[i].linear());
+    const double angle = w.norm();
+    const Eigen::Vector3d u = angle > 1e-9 ? Eigen::Vector3d(w / angle)
+                              : prev.norm() > 1e-9 ? Eigen::Vector3d(prev.normalized())
+                                                   : Eigen::Vector3d::UnitX();
+    if (i > 0) w += 2 * M_PI * std::round((prev.dot(u) - angle) / (2 * M_PI)) * u;
+    out[i] = prev = w;
+  }
+  return out;
+}
+
+void filterVectors(const Butterworth& f, std::vector<Eigen::Vector3d>& v) {
+  std::vector<double> c(v.size());
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t i = 0; i < v.size(); ++i) c[i] = v[i][d];
+    c = filtfilt(f, c);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i][d] = c[i];
+  }
+}
+
+}  // namespace
+
 std::vector<geom::Pose> lowPassPoses(const std::vector<geom::Pose>& poses, double rate_hz,
                                      const FilterOptions& options) {
   const std::size_t n = poses.size();
   if (n < 2) return poses;
   const Butterworth f = butterworthLowPass(options.order, options.cutoff_hz, rate_hz);
 
-  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
-  for (const auto& T : poses) sum += T.linear();
-  const Eigen::Matrix3d R_ref = geom::orthonormalize(sum);
+  std::vector<Eigen::Vector3d> p(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = poses[i].translation();
+  filterVectors(f, p);
 
-  std::array<std::vector<double>, 6> ch;
-  for (auto& c : ch) c.resize(n);
-  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = poses[i].translation();
-    Eigen::Vector3d w = geom::logSO3(R_ref.transpose() * poses[i].linear());
-    // Unwrap: among the equivalent rotation vectors w + 2 pi k u, the one nearest prev.
-    const double angle = w.norm();
-    const Eigen::Vector3d u = angle > 1e-9 ? Eigen::Vector3d(w / angle)
-                              : prev.norm() > 1e-9 ? Eigen::Vector3d(prev.normalized())
-                                                   : Eigen::Vector3d::UnitX();
-    if (i > 0) {
-      const double k = std::round((prev.dot(u) - angle) / (2 * M_PI));
-      w += 2 * M_PI * k * u;
-    }
-    prev = w;
-    for (int d = 0; d < 3; ++d) {
-      ch[d][i] = p[d];
-      ch[3 + d][i] = w[d];
-    }
-  }
-  for (auto& c : ch) c = filtfilt(f, c);
+  // The reference: the mean of the path unwrapped from its first sample, so that the path
+  // is centred on it (a full turn then spans -pi..pi, away from the chart's singular |w| = 2 pi).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : unwrappedLog(poses[0].linear(), poses)) mean += v / double(n);
+  const Eigen::Matrix3d R_ref = poses[0].linear() * geom::expSO3(mean);
+  // Pass 1: filter in the tangent space at R_ref.
+  std::vector<Eigen::Vector3d> w = unwrappedLog(R_ref, poses);
+  filterVectors(f, w);
+  std::vector<Eigen::Matrix3d> R(n);
+  for (std::size_t i = 0; i < n; ++i) R[i] = R_ref * geom::expSO3(w[i]);
+  // Pass 2: filter the (small) residuals in the tangent space of the pass-1 result, which
+  // removes the distortion of a single chart far from R_ref.
+  std::vector<Eigen::Vector3d> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = geom::logSO3(R[i].transpose() * poses[i].linear());
+  filterVectors(f, d);
+
   std::vector<geom::Pose> out(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    out[i] = geom::makePose(R_ref * geom::expSO3(Eigen::Vector3d(ch[3][i], ch[4][i], ch[5][i])),
-                            Eigen::Vector3d(ch[0][i], ch[1][i], ch[2][i]));
-  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = geom::makePose(R[i] * geom::expSO3(d[i]), p[i]);
   return out;
 }
 

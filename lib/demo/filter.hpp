@@ -10,11 +10,13 @@
 // and each pass starts from the steady state of its first value, as scipy's filtfilt.
 //
 // Positions are filtered per coordinate. Orientations are filtered in the tangent space,
-// never as quaternion components: each rotation is expressed as the rotation vector of
-// R_ref^T R_i relative to a reference R_ref (the chordal mean of the sequence), unwrapped
-// along the sequence (across |w| = pi, the equivalent vector w - 2 pi w/|w| nearest the
-// previous one is taken), filtered, and mapped back with exp. Precondition for a
-// faithful result: the orientations stay within 2 pi of R_ref along the unwrapped path.
+// never as quaternion components: (1) the rotation vectors of R_ref^T R_i, unwrapped along
+// the sequence (across |w| = pi the equivalent vector w - 2 pi w/|w| nearest the previous
+// one is taken), are filtered and mapped back with exp, R_ref being the middle of the path
+// (the mean of its vectors unwrapped from the first sample); (2) the residuals
+// log(Rbar_i^T R_i) relative to that result Rbar_i are filtered the same way and applied,
+// R_i' = Rbar_i exp(residual_i), so a single chart's distortion far from R_ref cancels.
+// Precondition: the unwrapped path stays within 2 pi of R_ref (less than a turn either way).
 #include <Eigen/Core>
 #include <vector>
 

@@ -103,6 +103,52 @@ TEST(LowPassPoses, OrientationThroughThePiWrapStaysUnitAndSmooth) {
   }
 }
 
+TEST(LowPassPoses, AFullTurnAndMoreWithNoise) {
+  // 1.1 turns about an oblique axis with a wobble, plus 0.2 deg noise: no single chart holds
+  // it without distortion; the result must still be smooth, unit and close to the truth.
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g(0, 1);
+  const Eigen::Matrix3d R0 = testing::randomRotation(rng);
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  std::vector<geom::Pose> truth, noisy;
+  for (int i = 0; i < 240; ++i) {
+    const double u = i / 239.0;
+    const Eigen::Matrix3d R = R0 * geom::expSO3(1.1 * 2 * M_PI * u * axis) * geom::expSO3(Eigen::Vector3d(0.2 * std::sin(3 * u), 0, 0));
+    truth.push_back(geom::makePose(R, Eigen::Vector3d::Zero()));
+    noisy.push_back(geom::makePose(R * geom::expSO3(0.0035 * Eigen::Vector3d(g(rng), g(rng), g(rng))), Eigen::Vector3d::Zero()));
+  }
+  const auto out = lowPassPoses(noisy, 20, {1.5, 2});  // noise energy passed: ~15 %
+  double e_raw = 0, e_out = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    ASSERT_TRUE(testing::isRotation(out[i].linear(), 1e-9));
+    e_raw += std::pow(geom::rotationAngle(noisy[i].linear().transpose() * truth[i].linear()), 2);
+    e_out += std::pow(geom::rotationAngle(out[i].linear().transpose() * truth[i].linear()), 2);
+    if (i > 0) EXPECT_LT(geom::rotationAngle(out[i - 1].linear().transpose() * out[i].linear()), 0.06) << i;
+  }
+  EXPECT_LT(e_out, 0.3 * e_raw);
+}
+
+TEST(LowPass, BringsSynthesisedTrialsCloserToTheirNoiseFreeTruth) {
+  demo::SynthOptions o;
+  o.trials = 2;
+  const SynthResult noisy = testing::synthSet(o);
+  o.position_noise = o.rotation_noise = 0;
+  const SynthResult clean = testing::synthSet(o);
+  for (int k = 0; k < 2; ++k) {
+    const Trial f = lowPass(noisy.set.trials[k], {});
+    const Trial &raw = noisy.set.trials[k], &truth = clean.set.trials[k];
+    double pr = 0, pf = 0, rr = 0, rf = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      pr += (raw.T_c_n[i].translation() - truth.T_c_n[i].translation()).squaredNorm();
+      pf += (f.T_c_n[i].translation() - truth.T_c_n[i].translation()).squaredNorm();
+      rr += std::pow(geom::rotationAngle(raw.T_c_n[i].linear().transpose() * truth.T_c_n[i].linear()), 2);
+      rf += std::pow(geom::rotationAngle(f.T_c_n[i].linear().transpose() * truth.T_c_n[i].linear()), 2);
+    }
+    EXPECT_LT(pf, 0.5 * pr);
+    EXPECT_LT(rf, 0.5 * rr);
+  }
+}
+
 TEST(LowPassPoses, RecoversASmoothMotionFromNoise) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0, 1);
