@@ -214,18 +214,36 @@ bool SimWorld::tryCapture(int i) {
   const geom::Pose T_dn = T_d_w * T_w_n_;
   const vision::JawModel& jm = options_.jaws;
   const double x_lo = -jm.jaw_length + jm.tip_overhang, x_hi = jm.tip_overhang;
+  // The wire's point nearest to the jaws' axis (x_d) within their length: captured when it
+  // lies between the jaw faces (|y| <= tolerance) and across them (|z| <= width / 2).
   int best = -1;
-  double best_y = std::numeric_limits<double>::infinity();
+  double best_d = std::numeric_limits<double>::infinity();
   for (int k = 0; k < static_cast<int>(capture_samples_n_.size()); ++k) {
     const Eigen::Vector3d p = T_dn * capture_samples_n_[k];
-    if (p.x() < x_lo || p.x() > x_hi || std::abs(p.z()) > jm.jaw_width / 2) continue;
-    if (std::abs(p.y()) <= capture_tolerance_ && std::abs(p.y()) < best_y)
-      best_y = std::abs(p.y()), best = k;
+    if (p.x() < x_lo || p.x() > x_hi) continue;
+    const double d = std::hypot(p.y(), p.z());
+    if (d < best_d) best_d = d, best = k;
   }
   if (best < 0) return false;
+  // Refine between the neighbouring samples (golden-section search on the arc angle).
+  const vision::NeedleModel& nm = options_.needle;
+  const double dphi = nm.arc / (capture_samples_n_.size() - 1.0);
+  const auto axisDistance = [&](double phi) {
+    const Eigen::Vector3d q = T_dn * nm.point(phi);
+    return std::hypot(q.y(), q.z());
+  };
+  double lo = std::max(0.0, (best - 1) * dphi), hi = std::min(nm.arc, (best + 1) * dphi);
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < 60; ++it) {
+    const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+    if (axisDistance(a) < axisDistance(b)) hi = b; else lo = a;
+  }
+  const double phi = (lo + hi) / 2;
+  const Eigen::Vector3d p = T_dn * nm.point(phi);
+  if (p.x() < x_lo || p.x() > x_hi || std::abs(p.y()) > capture_tolerance_ ||
+      std::abs(p.z()) > jm.jaw_width / 2)
+    return false;
   // The jaws centre the wire and lay it flat across their faces.
-  const Eigen::Vector3d p = T_dn * capture_samples_n_[best];
-  const double phi = options_.needle.arc * best / (capture_samples_n_.size() - 1.0);
   const Eigen::Vector3d t = T_dn.linear() * options_.needle.tangent(phi);
   Eigen::Vector3d t_flat = t - t.dot(Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitY();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();

@@ -11,9 +11,10 @@
 //     (sim_noise.hpp);
 //  2. the needle drivers' jaws move at max_opening / jaw_time m/s. A closing jaw that
 //     reaches the needle's wire diameter captures the needle when, at that moment, the
-//     wire lies between its jaws: a point of the needle's arc within the jaws' extent
-//     along x_d and z_d (JawModel) and within capture_tolerance of the jaw's mid plane
-//     along y_d (default: half the maximum opening). The jaws then centre the wire
+//     wire lies between its jaws: the arc's point nearest to the jaws' axis x_d (within
+//     their length, JawModel) lies within half the jaw width along z_d and within
+//     capture_tolerance of the jaws' mid plane along y_d (default: half the maximum
+//     opening). The jaws then centre that point of the wire
 //     (translation along y_d) and lay it across the jaw faces (its tangent perpendicular to
 //     y_d), and the grip slips by the noise model's random NeedleOffset. Otherwise the jaw
 //     closes on nothing. The needle moves with its newest grip; opening the jaw that

@@ -1,0 +1,205 @@
+// Needle handling in the simulated cell: a closing driver captures the needle only when
+// the wire lies between its jaws, the grip then slips by the noise model's amounts, a
+// handover passes the needle, and releasing it from its only holder drops it.
+#include "sim/sim_needle_driver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cell/io.hpp"
+#include "robot/ik.hpp"
+#include "sim/sim_cell.hpp"
+#include "sim_fixtures.hpp"
+
+namespace stentsew::sim {
+namespace {
+
+class NeedleTest : public ::testing::Test {
+ protected:
+  cell::CellConfig cell = cell::readCellConfig(test::defaultCellFile());
+  design::DesignTruth truth = test::analyticTruth();
+  vision::NeedleModel needle;
+
+  void waitJaws(SimCell& sim) {
+    sim.drivers.clock->sleepUntil(sim.drivers.clock->now() + sim.world->options().jaw_time + 0.02);
+  }
+};
+
+TEST_F(NeedleTest, CaptureOnlyWithinTolerance) {
+  struct Case {
+    Eigen::Vector3d shift_d;  // needle offset from the nominal grip, in d
+    bool captured;
+  };
+  const std::vector<Case> cases = {
+      {{0, 0, 0}, true},           {{0, 0.0005, 0}, true},     {{0, -0.0015, 0}, true},
+      {{0, 0.0019, 0}, true},      {{0, 0.0021, 0}, false},    {{0, -0.003, 0}, false},
+      {{-0.005, 0.001, 0}, true},  // deeper in the jaws (they reach to x = -10.5 mm)
+      {{0.0025, 0, 0}, false},     // beyond the jaws' tips (x = 1.5 mm)
+      {{-0.012, 0, 0}, false},     // behind the jaws
+      {{0, 0, 0.006}, false},      // the wire's crossing point off the jaws' width
+  };
+  for (const Case& c : cases) {
+    SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 1);
+    SimWorld& w = *sim.world;
+    geom::Pose shift = geom::Pose::Identity();
+    shift.translation() = c.shift_d;
+    const geom::Pose T_w_n = w.T_w_d(1) * shift * needle.T_d_n_nominal();
+    w.placeNeedleFree(T_w_n);
+    cell::JawState jaw;
+    ASSERT_TRUE(sim.drivers.needleDriver('B').state(jaw).ok());
+    EXPECT_EQ(jaw, cell::JawState::Open);
+    ASSERT_TRUE(sim.drivers.needleDriver('B').close().ok());
+    sim.drivers.clock->sleepUntil(0.05);
+    ASSERT_TRUE(sim.drivers.needleDriver('B').state(jaw).ok());
+    EXPECT_EQ(jaw, cell::JawState::Closing);
+    waitJaws(sim);
+    ASSERT_TRUE(sim.drivers.needleDriver('B').state(jaw).ok());
+    EXPECT_EQ(jaw, cell::JawState::Closed);
+    EXPECT_EQ(w.holds(1), c.captured) << c.shift_d.transpose();
+    if (c.captured) {
+      EXPECT_EQ(w.needlePlace(), NeedlePlace::Held);
+      EXPECT_NEAR(w.jawOpening(1), needle.wire_diameter, 1e-12);
+      // Centred between the jaws (y removed), nothing else changed.
+      geom::Pose expected = needle.T_d_n_nominal();
+      expected.translation() += Eigen::Vector3d(c.shift_d.x(), 0, c.shift_d.z());
+      EXPECT_LT(geom::poseError(w.T_d_n(1), expected).translation, 1e-9) << c.shift_d.transpose();
+      EXPECT_LT(geom::poseError(w.T_d_n(1), expected).rotation, 1e-7) << c.shift_d.transpose();
+    } else {
+      EXPECT_EQ(w.needlePlace(), NeedlePlace::Free);
+      EXPECT_EQ(w.jawOpening(1), 0.0);
+      EXPECT_TRUE(w.T_w_n().isApprox(T_w_n));
+      EXPECT_EQ(w.events().back().kind, SimEvent::ClosedEmpty);
+    }
+  }
+}
+
+TEST_F(NeedleTest, TiltedWireIsLaidFlatAcrossTheJaws) {
+  for (double tilt : {0.1, -0.2, 0.3}) {
+    SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 1);
+    SimWorld& w = *sim.world;
+    // Tilt the needle about the jaw axis x_d through the grip point: the wire's tangent
+    // leaves the jaw plane (gains a y_d component).
+    geom::Pose tilt_pose = geom::Pose::Identity();
+    tilt_pose.linear() = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    w.placeNeedleFree(w.T_w_d(1) * tilt_pose * needle.T_d_n_nominal());
+    sim.drivers.needleDriver('B').close();
+    waitJaws(sim);
+    ASSERT_TRUE(w.holds(1));
+    const geom::Pose T = w.T_d_n(1);
+    const Eigen::Vector3d grip = T * needle.point(needle.grip_angle);
+    const Eigen::Vector3d tangent = T.linear() * needle.tangent(needle.grip_angle);
+    EXPECT_NEAR(grip.y(), 0, 1e-9);
+    EXPECT_NEAR(tangent.y(), 0, 1e-9) << tilt;
+  }
+}
+
+TEST_F(NeedleTest, SlipAtEachCaptureMatchesTheModel) {
+  const SimNoise noise;  // +-1 mm, +-5 deg, uniform
+  SimCell sim = makeSimCell(cell, noise, truth, 12);
+  SimWorld& w = *sim.world;
+  const int n = 400;
+  std::vector<std::array<double, 4>> slips;
+  for (int k = 0; k < n; ++k) {
+    w.placeNeedleFree(w.T_w_d(1) * needle.T_d_n_nominal());
+    sim.drivers.needleDriver('B').close();
+    waitJaws(sim);
+    ASSERT_TRUE(w.holds(1));
+    const vision::NeedleOffset o = vision::needleOffset(needle, w.T_d_n(1));
+    const vision::NeedleOffset& reported = w.events().back().slip;
+    EXPECT_NEAR(o.tx, reported.tx, 1e-9);
+    EXPECT_NEAR(o.rz, reported.rz, 1e-9);
+    slips.push_back({o.tx, o.rx, o.ry, o.rz});
+    sim.drivers.needleDriver('B').open();
+    waitJaws(sim);
+    EXPECT_FALSE(w.holds(1));
+  }
+  const std::array<double, 4> bound = {noise.slip_translation, noise.slip_rotation,
+                                       noise.slip_rotation, noise.slip_rotation};
+  for (int c = 0; c < 4; ++c) {
+    double sum = 0, sum2 = 0, max_abs = 0;
+    for (const auto& s : slips) sum += s[c], sum2 += s[c] * s[c], max_abs = std::max(max_abs, std::abs(s[c]));
+    const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+    const double sd_model = bound[c] / std::sqrt(3.0);  // uniform on [-a, a]
+    EXPECT_LE(max_abs, bound[c] * (1 + 1e-9)) << c;
+    EXPECT_GT(max_abs, 0.95 * bound[c]) << c;   // the range is used
+    EXPECT_LT(std::abs(mean), 3 * sd_model / std::sqrt(n)) << c;
+    EXPECT_NEAR(sd / sd_model, 1.0, 0.1) << c;  // sd of the sd estimate ~ 3 %
+  }
+}
+
+TEST_F(NeedleTest, ReleaseByTheOnlyHolderDropsTheNeedle) {
+  SimCell sim = makeSimCell(cell, SimNoise(), truth, 3);
+  SimWorld& w = *sim.world;
+  ASSERT_TRUE(w.holds(0));
+  EXPECT_EQ(w.needleHolder(), 0);
+  const double t0 = w.time();
+  ASSERT_TRUE(sim.drivers.needleDriver('A').open().ok());
+  waitJaws(sim);
+  EXPECT_EQ(w.needleHolder(), -1);
+  EXPECT_EQ(w.needlePlace(), NeedlePlace::Free);
+  EXPECT_EQ(w.T_w_n().translation().z(), 0.0);  // on the table
+  cell::JawState jaw;
+  sim.drivers.needleDriver('A').state(jaw);
+  EXPECT_EQ(jaw, cell::JawState::Open);
+  // Closing again finds nothing: the needle is on the table.
+  sim.drivers.needleDriver('A').close();
+  waitJaws(sim);
+  EXPECT_FALSE(w.holds(0));
+  const StitchScore s = w.scoreAttempt(t0, w.time());
+  EXPECT_TRUE(s.handover_missed);
+  EXPECT_EQ(s.cause, FailureCause::NeedleHandling);
+}
+
+// A handover A -> B: A at home holds the needle, B is placed by IK so that its jaws
+// (parallel to A's) cross the wire near the tip; the needle follows the newest grip and
+// opening A leaves it with B, which carries it away.
+TEST_F(NeedleTest, HandoverPassesTheNeedle) {
+  SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 4);
+  const geom::Pose T_w_n = probe.world->T_w_n();
+  vision::NeedleModel atB = needle;
+  atB.grip_angle = 2.6;
+  const geom::Pose T_dB_n = atB.T_d_n_nominal();
+  const geom::Pose T_w_dB = T_w_n * T_dB_n.inverse();
+  SimOptions o;
+  const geom::Pose target = cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse();
+  robot::IkOptions ik_options;
+  ik_options.max_starts = 32;
+  const robot::IkResult ik = robot::solveIk(cell.arms[1].model, target, cell.arms[1].q_home, ik_options);
+  ASSERT_TRUE(ik.ok()) << ik.message;
+  o.q_initial[1] = ik.q;
+  SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 4, o);
+  SimWorld& w = *sim.world;
+  ASSERT_TRUE(w.holds(0));
+  EXPECT_TRUE(w.T_w_n().isApprox(T_w_n, 1e-9));
+  sim.drivers.needleDriver('B').close();
+  waitJaws(sim);
+  ASSERT_TRUE(w.holds(1));
+  EXPECT_TRUE(w.holds(0));
+  EXPECT_EQ(w.needleHolder(), 1);
+  const auto gripError = [&] { return geom::poseError(w.T_d_n(1), T_dB_n); };
+  EXPECT_LT(gripError().translation, 1e-5);  // B was placed by IK to 1e-6 m, 1e-5 rad
+  EXPECT_LT(gripError().rotation, 1e-4);
+  sim.drivers.needleDriver('A').open();
+  waitJaws(sim);
+  EXPECT_FALSE(w.holds(0));
+  EXPECT_EQ(w.needleHolder(), 1);
+  EXPECT_EQ(w.needlePlace(), NeedlePlace::Held);
+  // Move B up by 5 cm: the needle goes with it.
+  cell::ArmState st;
+  sim.drivers.arm('B').state(st);
+  geom::Pose away = st.T_r_ee;
+  away.translation().z() += 0.05;
+  ASSERT_TRUE(sim.drivers.arm('B').commandPose(away, 1.0).ok());
+  sim.drivers.clock->sleepUntil(w.time() + 1.6);
+  EXPECT_LT(gripError().translation, 1e-5);
+  EXPECT_LT(gripError().rotation, 1e-4);
+  EXPECT_NEAR((w.T_w_n().translation() - T_w_n.translation()).norm(), 0.05, 2e-4);
+  for (const auto& e : w.events()) {
+    EXPECT_NE(e.kind, SimEvent::HandoverMissedDropped);
+    EXPECT_NE(e.kind, SimEvent::HandoverMissedInFabric);
+  }
+}
+
+}  // namespace
+}  // namespace stentsew::sim
