@@ -205,5 +205,82 @@ TEST_F(SimWorldTest, SameSeedGivesIdenticalTrajectories) {
   EXPECT_FALSE(a == c);
 }
 
+
+// Stitches driven through the world's fabric (the needle swept along its circle in the
+// mandrel frame): entanglement happens in the configured fraction of stitches (binomial
+// tolerance), the fabric's slack spreads the stitch size by its standard deviation.
+void sweepStitch(SimWorld& w, const geom::Pose& T_m_s, double a0, double h) {
+  const vision::NeedleModel& needle = w.options().needle;
+  for (double psi = -M_PI / 2; psi < 1.6 * M_PI; psi += 0.03) {
+    w.placeNeedleOnMandrel(T_m_s * test::T_s_n_sweep(a0, 0, h, psi, needle.arc));
+    w.step();
+  }
+}
+
+TEST_F(SimWorldTest, EntanglementRateAndSlackSpreadMatchTheModel) {
+  const SimNoise noise;  // 3 %, 0.3 mm
+  SimWorld w(cell, noise, truth, 31);
+  const vision::NeedleModel& needle = w.options().needle;
+  const double h = std::sqrt(needle.radius * needle.radius - 0.002 * 0.002);  // 4 mm
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) sweepStitch(w, w.fabric().slots()[k % 10].T_m_s, 0.0, h);
+  const auto& records = w.stitches().records();
+  ASSERT_EQ(static_cast<int>(records.size()), n);
+  int entangled = 0;
+  double sum = 0, sum2 = 0;
+  for (const auto& r : records) {
+    ASSERT_TRUE(r.through);
+    EXPECT_NEAR(r.geometric_size, 0.004, 1e-5);
+    EXPECT_NEAR(r.size, r.geometric_size + r.slack, 1e-15);
+    entangled += r.entangled;
+    sum += r.slack;
+    sum2 += r.slack * r.slack;
+  }
+  // Binomial(1000, 0.03): mean 30, sd 5.4; 3.5 sd.
+  EXPECT_NEAR(entangled, 30, 19);
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(sd / noise.fabric_slack, 1.0, 0.1);
+  EXPECT_LT(std::abs(mean), 3 * noise.fabric_slack / std::sqrt(n));
+  // The scores of the attempts agree with the records: entangled -> that cause.
+  const StitchScore s = w.scoreAttempt(records[5].t_entry - 1e-9, records[5].t_through);
+  EXPECT_EQ(s.cause, records[5].entangled ? FailureCause::NeedleThreadEntangling : FailureCause::None);
+  // Another rate, another seed.
+  SimNoise often = noise;
+  often.entanglement_rate = 0.3;
+  SimWorld w2(cell, often, truth, 32);
+  for (int k = 0; k < 300; ++k) sweepStitch(w2, w2.fabric().slots()[k % 10].T_m_s, 0.0, h);
+  int e2 = 0;
+  for (const auto& r : w2.stitches().records()) e2 += r.entangled;
+  EXPECT_NEAR(e2, 90, 28);  // Binomial(300, 0.3): sd 7.9
+}
+
+TEST_F(SimWorldTest, ThreadTensionIsWhatTheForceSensorReads) {
+  SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 33);
+  SimWorld& w = *sim.world;
+  const vision::NeedleModel& needle = w.options().needle;
+  const geom::Pose T_m_s = w.fabric().slots()[2].T_m_s;
+  sweepStitch(w, T_m_s, 0.0, std::sqrt(needle.radius * needle.radius - 4e-6));
+  const StitchRecord r = w.stitches().records().back();
+  ASSERT_TRUE(r.through);
+  const ThreadOptions& t = w.options().thread;
+  for (double d : {0.03, 0.079, 0.085, 0.1}) {
+    // Swage at distance d from the exit along the slot's normal.
+    const Eigen::Vector3d n_m = T_m_s.linear().col(2);
+    geom::Pose T_m_n = geom::Pose::Identity();
+    T_m_n.translation() = r.exit_m + d * n_m - needle.swage();
+    w.placeNeedleOnMandrel(T_m_n);
+    w.step();
+    const double path = (r.exit_m - r.entry_m).norm() + d;  // the first stitch anchors at its entry
+    const double tension = t.stiffness * std::max(0.0, path - t.free_length) / t.free_length;
+    EXPECT_NEAR(w.thread().tension(), tension, 1e-9) << d;
+    cell::Wrench f;
+    ASSERT_TRUE(sim.drivers.force_sensor->read(f).ok());
+    const geom::Pose T_f_m = (w.T_w_ee(2) * cell.force_sensor.T_ee_f).inverse() * w.T_w_m();
+    EXPECT_NEAR((f.force - tension * T_f_m.linear() * n_m).norm(), 0, 1e-9) << d;
+    EXPECT_NEAR((f.torque - (T_f_m * r.exit_m).cross(f.force)).norm(), 0, 1e-9);
+  }
+  EXPECT_TRUE(w.stitches().records().back().tightened);
+}
+
 }  // namespace
 }  // namespace stentsew::sim
