@@ -55,15 +55,16 @@ BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObserv
     int support = 0;
     double cost = 0;
     bool ambiguous_single = false;
+    double ambiguity_angle = 0;  // rad between the marker's two solutions
   };
   std::vector<Hypothesis> hyps;
   for (const Seen& s : seen) {
     const MarkerPose mp = estimateMarkerPose(*s.obs, s.marker->length, camera);
     if (!mp.ok) continue;
     const geom::Pose T_mk_b = s.marker->T_b_mk.inverse();
-    hyps.push_back({mp.T_c_mk * T_mk_b, 0, 0, mp.ambiguous});
-    if (geom::poseError(mp.T_c_mk, mp.T_c_mk_alt).rotation > 1e-3)
-      hyps.push_back({mp.T_c_mk_alt * T_mk_b, 0, 0, mp.ambiguous});
+    const double angle = geom::poseError(mp.T_c_mk, mp.T_c_mk_alt).rotation;
+    hyps.push_back({mp.T_c_mk * T_mk_b, 0, 0, mp.ambiguous, angle});
+    if (angle > 1e-3) hyps.push_back({mp.T_c_mk_alt * T_mk_b, 0, 0, mp.ambiguous, angle});
   }
   if (hyps.empty()) {
     out.message = "no valid marker pose for " + body.name;
@@ -82,7 +83,7 @@ BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObserv
     if (options.prior_T_c_b) {
       const auto ea = geom::poseError(a.T_c_b, *options.prior_T_c_b);
       const auto eb = geom::poseError(b.T_c_b, *options.prior_T_c_b);
-      if (std::abs(ea.rotation - eb.rotation) > 0.05) return ea.rotation < eb.rotation;
+      if (std::abs(ea.rotation - eb.rotation) > 1e-3) return ea.rotation < eb.rotation;
     }
     return a.cost < b.cost;
   };
@@ -132,7 +133,8 @@ BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObserv
     else if (first->T_b_mk.linear().col(2).dot(seen[i].marker->T_b_mk.linear().col(2)) < 0.9999)
       planar = false;
   }
-  if (planar && best.ambiguous_single && !options.allow_ambiguous_single && !options.prior_T_c_b) {
+  if (planar && best.ambiguous_single && best.ambiguity_angle > options.max_ambiguity_angle &&
+      !options.allow_ambiguous_single && !options.prior_T_c_b) {
     out.message = "pose of " + body.name + " is ambiguous (one marker plane seen nearly frontally)";
     return out;
   }

@@ -8,6 +8,7 @@
 // are rejected and the refinement repeated. Robust to a wrong (foreign, misdetected) or
 // ambiguous marker as long as a majority of the body's seen markers agree.
 // Frames: c camera, b body (MarkerBody), mk marker. Units m, px.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct BodyPoseOptions {
   // A single (or all-coplanar) seen marker: accept its pose only when IPPE is unambiguous,
   // unless allow_ambiguous_single is set (then the lower-error solution is taken).
   bool allow_ambiguous_single = false;
+  // ... an ambiguous marker whose two solutions are closer than this (a face seen almost
+  // frontally: both are nearly frontal) is accepted; the error is bounded by it.
+  double max_ambiguity_angle = 4 * M_PI / 180;  // rad
   // With a prior (e.g. the tracker's prediction), hypotheses are ranked by support, then by
   // closeness to it.
   const geom::Pose* prior_T_c_b = nullptr;

@@ -97,30 +97,35 @@ BodyPose estimateBodyPoseStereo(const MarkerBody& body, const std::vector<Marker
                                 const std::vector<MarkerObservation>& right,
                                 const StereoCamera& stereo, const BodyPoseOptions& options) {
   const geom::Pose T_r_l = stereo.T_l_r.inverse();
-  BodyPoseOptions mono = options;
-  geom::Pose prior_r;
-  if (options.prior_T_c_b) {
-    prior_r = T_r_l * *options.prior_T_c_b;
-    mono.prior_T_c_b = &prior_r;
+  // Starts: both IPPE solutions of every seen marker of the body, in either image.
+  std::vector<geom::Pose> starts;
+  int observations = 0;
+  bool single_ambiguous = false;
+  for (int side = 0; side < 2; ++side) {
+    const CameraModel& cam = side == 0 ? stereo.left : stereo.right;
+    for (const auto& m : side == 0 ? left : right) {
+      const BodyMarker* bm = body.find(m.id);
+      if (!bm) continue;
+      ++observations;
+      const MarkerPose mp = estimateMarkerPose(m, bm->length, cam);
+      if (!mp.ok) continue;
+      single_ambiguous = mp.ambiguous &&
+                         geom::poseError(mp.T_c_mk, mp.T_c_mk_alt).rotation > options.max_ambiguity_angle;
+      const geom::Pose to_left = side == 0 ? geom::Pose::Identity() : stereo.T_l_r;
+      starts.push_back(to_left * mp.T_c_mk * bm->T_b_mk.inverse());
+      starts.push_back(to_left * mp.T_c_mk_alt * bm->T_b_mk.inverse());
+    }
   }
-  BodyPose pl = estimateBodyPose(body, left, stereo.left, options);
-  BodyPose pr = estimateBodyPose(body, right, stereo.right, mono);
-  // Single-camera ambiguity may be resolved by the other camera: retry permissively.
-  if (!pl.ok && pr.ok) pl = estimateBodyPose(body, left, stereo.left, [&] {
-    BodyPoseOptions o = options;
-    o.allow_ambiguous_single = true;
-    return o;
-  }());
-  if (!pl.ok && !pr.ok) {
-    BodyPose out = pl;
-    out.message = "left: " + pl.message + "; right: " + pr.message;
+  if (observations == 0) {
+    BodyPose out;
+    out.message = "no marker of " + body.name + " seen in either image";
     return out;
   }
-  // Start from the camera whose estimate used more markers; check both starts.
-  std::vector<geom::Pose> starts;
-  if (pl.ok) starts.push_back(pl.T_c_b);
-  if (pr.ok) starts.push_back(stereo.T_l_r * pr.T_c_b);
-  if (pr.ok && pl.ok && pr.markers_used.size() > pl.markers_used.size()) std::swap(starts[0], starts[1]);
+  if (observations == 1 && single_ambiguous && !options.allow_ambiguous_single && !options.prior_T_c_b) {
+    BodyPose out;
+    out.message = "pose of " + body.name + " is ambiguous (one marker seen in one image only)";
+    return out;
+  }
 
   std::array<ViewMarkers, 2> views{ViewMarkers{&stereo.left, geom::Pose::Identity(), {}, {}},
                                    ViewMarkers{&stereo.right, T_r_l, {}, {}}};
@@ -164,7 +169,9 @@ BodyPose estimateBodyPoseStereo(const MarkerBody& body, const std::vector<Marker
     int used = 0;
     for (const auto& v : views)
       for (char c : v.inlier) used += c;
-    const double score = used - 1e-3 * r.rms;
+    double score = used - 1e-3 * std::min(r.rms, 100.0);
+    if (options.prior_T_c_b && observations == 1)
+      score -= 1e-6 * geom::poseError(T, *options.prior_T_c_b).rotation;
     if (used == 0 || score <= best_score) continue;
     best_score = score;
     best = BodyPose{};
