@@ -61,8 +61,12 @@ void GaussianBatch::normalise(Eigen::MatrixXd& out, Eigen::VectorXd& log_norm) {
   m = out.col(0).array();
   for (Eigen::Index k = 1; k < K; ++k) m = m.max(out.col(k).array());
   sum_.setZero(N);
+  // Terms below e^-300 of the largest are raised to e^-300: that changes no sum or
+  // responsibility by more than K e^-300 (1e-130) relative, and keeps exp and the M step's
+  // products away from subnormal numbers, each of which would cost a microcode assist.
+  constexpr double floor = -300;
   for (Eigen::Index k = 0; k < K; ++k) {
-    out.col(k).array() = (out.col(k).array() - m).exp();
+    out.col(k).array() = (out.col(k).array() - m).max(floor).exp();
     sum_ += out.col(k).array();
   }
   row_ = sum_.inverse();

@@ -75,7 +75,7 @@ TEST(Gmm, FarAwayPointsHaveFiniteLogDensity) {
       EXPECT_NEAR(got, expected, 1e-12 * std::abs(expected)) << "D " << D << " x " << far;
       const Eigen::MatrixXd R = g.responsibilities(x.transpose());
       EXPECT_DOUBLE_EQ(R(0, nearer), 1.0);
-      EXPECT_LT(R(0, 1 - nearer), 1e-300);  // exp(-1e4) or less (a subnormal from Eigen's exp)
+      EXPECT_LT(R(0, 1 - nearer), 1e-120);  // exp(-1e4), floored at exp(-300) (no subnormals)
     }
   }
 }
