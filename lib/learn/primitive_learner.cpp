@@ -153,7 +153,9 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
     return fit;
   }
   const CvResult cvr = selectComponentCount(Z, cv);
-  if (!cvr.message.empty()) fit.notes.push_back(fmt::format("P{}: cross-validation: {}", index, cvr.message));
+  int degenerate = 0;
+  for (int d : cvr.degenerate_folds) degenerate += d;
+  if (degenerate > 0) fit.notes.push_back(fmt::format("P{}: cross-validation: {}", index, cvr.message));
   for (std::size_t i = 0; i < cvr.ks.size(); ++i) {
     if (!std::isfinite(cvr.held_out_log_likelihood[i])) continue;
     P.cv_ks.push_back(cvr.ks[i]);

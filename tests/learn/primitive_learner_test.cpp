@@ -8,6 +8,8 @@
 #include <Eigen/Cholesky>
 #include <random>
 
+#include "demo/demo_fixtures.hpp"
+#include "demo/io.hpp"
 #include "geom/so3.hpp"
 #include "learn/path_checks.hpp"
 #include "learn/primitive_learner.hpp"
@@ -254,6 +256,98 @@ TEST(LearnPrimitive, ResultDoesNotDependOnTheUnitsOfTheFrameOrigin) {
   for (std::size_t k = 0; k < a.primitive.t.size(); ++k) {
     EXPECT_LT((b.primitive.mean[k].translation() - a.primitive.mean[k].translation() - shift).norm(), 1e-7);
     EXPECT_EQ(a.primitive.speed_ratio[k], b.primitive.speed_ratio[k]);
+  }
+}
+
+// The synthesiser's P1 against the learned P1: over the piercing part (nominal time
+// [t0, t1]) the nominal needle poses are matched to the learned reference; R over the matched
+// part is the largest of the primitive.
+struct P1Check {
+  testing::PathMatch match;
+  double r_piercing_min = INFINITY, r_outside_min = INFINITY, r_max = 0;
+  double piercing_begin = 0, piercing_end = 0;  // learned time of the matches
+};
+
+P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
+  const demo::PrimitiveSamples& nom = nominal.nominal[0];
+  std::vector<Pose> piercing;
+  for (std::size_t j = 0; j < nom.size(); ++j)
+    if (nom.t[j] >= nominal.piercing.first && nom.t[j] <= nominal.piercing.second) piercing.push_back(nom.T_ref_x[j]);
+  P1Check c;
+  c.match = testing::matchPath(piercing, p1.t, p1.mean);
+  c.piercing_begin = *std::min_element(c.match.matched_t.begin(), c.match.matched_t.end());
+  c.piercing_end = *std::max_element(c.match.matched_t.begin(), c.match.matched_t.end());
+  for (std::size_t k = 0; k < p1.t.size(); ++k) {
+    const double R = p1.speed_ratio[k];
+    c.r_max = std::max(c.r_max, R);
+    if (p1.t[k] >= c.piercing_begin && p1.t[k] <= c.piercing_end)
+      c.r_piercing_min = std::min(c.r_piercing_min, R);
+    else
+      c.r_outside_min = std::min(c.r_outside_min, R);
+  }
+  return c;
+}
+
+void expectP1Reproduced(const P1Check& c, const Primitive& p1, double nominal_piercing_s, double nominal_p1_s) {
+  EXPECT_LT(c.match.rms_position, 0.0003) << "max " << c.match.max_position;
+  EXPECT_LT(c.match.rms_rotation_deg, 1.0) << "max " << c.match.max_rotation_deg;
+  // The matches cover a part of the learned P1 proportionate to the piercing's share.
+  EXPECT_GT(c.piercing_end - c.piercing_begin, 0.6 * nominal_piercing_s / nominal_p1_s * p1.duration_demo);
+  EXPECT_EQ(c.r_piercing_min, c.r_max) << "R is largest (slowest) over the piercing";
+  EXPECT_LT(c.r_outside_min, c.r_max) << "and smaller somewhere else";
+}
+
+TEST(LearnPrimitives, ShippedDemonstrationsReproduceTheNominalPiercing) {
+  const std::string dir = std::string(STENTSEW_SOURCE_DIR) + "/demos";
+  const demo::ReadResult read = demo::readDemoSet(dir);
+  ASSERT_TRUE(read.set.meta.synthetic) << "the shipped demonstrations are synthetic";
+  const LearnResult r = learnPrimitives(read.set, LearnOptions{});
+  ASSERT_TRUE(r.ok) << r.message;
+  for (const auto& p : r.primitives) expectConsistent(p, LearnOptions{});
+  // The nominal (noise-free, no per-trial variation) path: the synthesiser with its
+  // documented defaults; it depends neither on the seed nor on the mandrel's camera pose.
+  const demo::SynthOptions defaults;
+  const demo::SynthResult nominal = demo::synthesiseDemos(defaults, read.set.meta, testing::testMandrelPose());
+  const Primitive& p1 = r.primitives[0];
+  EXPECT_NEAR(p1.duration_demo, defaults.durations[0], defaults.duration_spread * defaults.durations[0]);
+  const P1Check c = checkP1(nominal, p1);
+  expectP1Reproduced(c, p1, nominal.piercing.second - nominal.piercing.first, defaults.durations[0]);
+  std::printf("shipped demos: P1 piercing RMS %.4f mm (max %.4f), %.3f deg (max %.3f); R piercing %g, "
+              "elsewhere down to %g; learned piercing %.2f-%.2f s of %.2f s\n",
+              1e3 * c.match.rms_position, 1e3 * c.match.max_position, c.match.rms_rotation_deg,
+              c.match.max_rotation_deg, c.r_piercing_min, c.r_outside_min, c.piercing_begin, c.piercing_end,
+              p1.duration_demo);
+}
+
+TEST(LearnPrimitives, FreshSynthesisedSetsWithMoreNoiseReproduceTheNominalPiercing) {
+  struct Case {
+    unsigned seed;
+    int trials;
+    double noise_scale;
+  };
+  for (const Case& k : {Case{7, 5, 1.5}, Case{21, 8, 2.0}}) {
+    SCOPED_TRACE(k.seed);
+    demo::SynthOptions o;
+    o.seed = k.seed;
+    o.trials = k.trials;
+    o.position_noise *= k.noise_scale;
+    o.rotation_noise *= k.noise_scale;
+    o.far_position *= 1.3;
+    const demo::SynthResult s = testing::synthSet(o);
+    LearnOptions lo;
+    lo.cv.em.seed = k.seed;
+    const LearnResult r = learnPrimitives(s.set, lo);
+    ASSERT_TRUE(r.ok) << r.message;
+    for (const auto& p : r.primitives) {
+      expectConsistent(p, lo);
+      EXPECT_EQ(p.trials, k.trials);
+    }
+    const P1Check c = checkP1(s, r.primitives[0]);
+    expectP1Reproduced(c, r.primitives[0], s.piercing.second - s.piercing.first, o.durations[0]);
+    std::printf("seed %u, %d trials, noise x%.1f: P1 piercing RMS %.4f mm, %.3f deg; R piercing %g, elsewhere "
+                "down to %g\n",
+                k.seed, k.trials, k.noise_scale, 1e3 * c.match.rms_position, c.match.rms_rotation_deg,
+                c.r_piercing_min, c.r_outside_min);
   }
 }
 
