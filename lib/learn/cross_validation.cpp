@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 namespace stentsew::learn {
 
@@ -18,6 +20,8 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
   if (o.k_min < 1 || o.k_max < o.k_min)
     throw std::invalid_argument(
         fmt::format("cross-validation: K range [{}, {}] invalid", o.k_min, o.k_max));
+  if (o.threads < 0)
+    throw std::invalid_argument(fmt::format("cross-validation: {} threads", o.threads));
   if (o.folds < 2 || o.folds > N)
     throw std::invalid_argument(
         fmt::format("cross-validation: {} folds for {} samples", o.folds, N));
@@ -45,22 +49,48 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
     }
   }
 
+  // One job per (K, fold), run by `threads` workers, largest K first (the longest fits).
+  // Every job's result depends only on its K and fold, so the result does not depend on
+  // the number of threads or on scheduling.
+  const int nk = o.k_max - o.k_min + 1;
+  const int jobs = nk * o.folds;
+  std::vector<double> score(static_cast<std::size_t>(jobs));
+  std::vector<char> fitted(static_cast<std::size_t>(jobs), 0), degenerate(static_cast<std::size_t>(jobs), 0);
+  std::atomic<int> next{0};
+  auto worker = [&]() {
+    for (int j; (j = next.fetch_add(1)) < jobs;) {
+      const int K = o.k_max - j / o.folds, f = j % o.folds;
+      const auto uj = static_cast<std::size_t>(j);
+      const EmResult fit = fitGmm(train[static_cast<std::size_t>(f)], K, o.em);
+      degenerate[uj] = !fit.ok();
+      if (fit.gmm.components() == 0) continue;
+      fitted[uj] = 1;
+      score[uj] = fit.gmm.meanLogLikelihood(test[static_cast<std::size_t>(f)]);
+    }
+  };
+  unsigned threads = o.threads > 0 ? static_cast<unsigned>(o.threads)
+                                   : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, static_cast<unsigned>(jobs));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+
   CvResult r;
   const double minus_inf = -std::numeric_limits<double>::infinity();
   double best = minus_inf;
   std::string degenerate_note;
   for (int K = o.k_min; K <= o.k_max; ++K) {
     std::vector<double> scores;
-    int degenerate = 0;
+    int degenerate_folds = 0;
     bool unfit = false;
-    for (int f = 0; f < o.folds && !unfit; ++f) {
-      const EmResult fit = fitGmm(train[static_cast<std::size_t>(f)], K, o.em);
-      if (!fit.ok()) ++degenerate;
-      if (fit.gmm.components() == 0) {
+    for (int f = 0; f < o.folds; ++f) {
+      const auto uj = static_cast<std::size_t>((o.k_max - K) * o.folds + f);
+      degenerate_folds += degenerate[uj];
+      if (fitted[uj])
+        scores.push_back(score[uj]);
+      else
         unfit = true;
-        break;
-      }
-      scores.push_back(fit.gmm.meanLogLikelihood(test[static_cast<std::size_t>(f)]));
     }
     double mean = minus_inf, se = 0;
     if (!unfit) {
@@ -72,10 +102,10 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
     r.ks.push_back(K);
     r.held_out_log_likelihood.push_back(mean);
     r.held_out_standard_error.push_back(se);
-    r.degenerate_folds.push_back(degenerate);
-    if (degenerate > 0)
+    r.degenerate_folds.push_back(degenerate_folds);
+    if (degenerate_folds > 0)
       degenerate_note += fmt::format("{}K = {}: {} degenerate fold(s)",
-                                     degenerate_note.empty() ? "" : ", ", K, degenerate);
+                                     degenerate_note.empty() ? "" : ", ", K, degenerate_folds);
     if (mean > best) {
       best = mean;
       r.best_k = K;

@@ -16,13 +16,16 @@ struct CvOptions {
   int k_min = 2, k_max = 12, folds = 5;
   EmOptions em;          // em.seed seeds the fold shuffle as well as k-means++
   bool refit = true;     // fit best_k on all of X into CvResult::fit
+  // Worker threads for the (K, fold) fits; 0: one per hardware thread. The result is the
+  // same for any number.
+  int threads = 0;
 };
 
 struct CvResult {
   int best_k = 0;  // the K of the highest held-out log-likelihood; 0 if no K could be fitted
   std::vector<int> ks;
   // Per K: mean over folds of the held-out mean log-likelihood per sample; -inf when a
-  // fold could not be fitted at all (fewer training samples than K).
+  // fold could not be fitted at all (fewer training samples, or distinct ones, than K).
   std::vector<double> held_out_log_likelihood;
   std::vector<double> held_out_standard_error;  // per K, of that mean over the folds
   std::vector<int> degenerate_folds;             // per K, folds whose fit was Degenerate
@@ -31,7 +34,7 @@ struct CvResult {
 };
 
 // Throws std::invalid_argument for an empty or non-finite X, k_min < 1, k_max < k_min,
-// folds < 2 or more folds than samples.
+// folds < 2, more folds than samples or threads < 0.
 CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& options = {});
 
 }  // namespace stentsew::learn
