@@ -1,0 +1,364 @@
+#include "vision/needle_detector.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <nlopt.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace stentsew::vision {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+const char* toString(NeedleStatus s) {
+  switch (s) {
+    case NeedleStatus::Found: return "found";
+    case NeedleStatus::NoNeedle: return "no needle";
+    case NeedleStatus::NotInView: return "not in view";
+  }
+  return "?";
+}
+
+cv::Rect needleSearchRoi(const CameraModel& camera, const geom::Pose& T_c_d,
+                         const NeedleModel& needle, const NeedleSearchRange& range, double margin) {
+  const std::vector<Vector3d> pts = needle.arcPoints(16);
+  double umin = 1e18, umax = -1e18, vmin = 1e18, vmax = -1e18;
+  for (int a = -1; a <= 1; ++a)
+    for (int b = -1; b <= 1; ++b)
+      for (int c = -1; c <= 1; ++c)
+        for (int d = -1; d <= 1; ++d) {
+          const geom::Pose T_c_n =
+              T_c_d * T_d_n(needle, {a * range.tx, b * range.rx, c * range.ry, d * range.rz});
+          for (const Vector3d& p : pts) {
+            const Vector3d q = T_c_n * p;
+            if (q.z() <= 1e-3) return {};
+            const Vector2d px = camera.project(q);
+            umin = std::min(umin, px.x());
+            umax = std::max(umax, px.x());
+            vmin = std::min(vmin, px.y());
+            vmax = std::max(vmax, px.y());
+          }
+        }
+  const cv::Rect box(static_cast<int>(std::floor(umin - margin)), static_cast<int>(std::floor(vmin - margin)),
+                     static_cast<int>(std::ceil(umax - umin + 2 * margin)) + 1,
+                     static_cast<int>(std::ceil(vmax - vmin + 2 * margin)) + 1);
+  return box & cv::Rect(0, 0, camera.width, camera.height);
+}
+
+namespace {
+
+struct ViewData {
+  const NeedleView* view = nullptr;
+  cv::Rect roi;
+  cv::Mat coarse, fine;  // blurred responses on the ROI
+  Vector3d camera_in_d;
+  double mean = 0, stddev = 0;
+  double nominal_length = 0;  // px, the projected arc at the nominal grip
+  int up = 1;                 // response map pixels per image pixel
+  // Image pixel -> response map coordinates.
+  double mapX(double u) const { return (u - roi.x + 0.5) * up - 0.5; }
+  double mapY(double v) const { return (v - roi.y + 0.5) * up - 0.5; }
+};
+
+// The driver's solid parts in d: both jaws as one box (the gap between them is hidden too)
+// and the shaft as a cylinder along -x_d.
+struct DriverSolid {
+  Vector3d lo, hi;
+  double shaft_x0 = 0, shaft_x1 = 0, shaft_r2 = 0;
+
+  // The segment from p towards the camera centre e crosses (or p lies in) the solid.
+  bool hides(const Vector3d& p, const Vector3d& e) const {
+    const Vector3d dir = e - p;
+    double t0 = 0, t1 = 1;
+    bool box = true;
+    for (int k = 0; k < 3 && box; ++k) {
+      if (std::abs(dir[k]) < 1e-15) {
+        if (p[k] < lo[k] || p[k] > hi[k]) box = false;
+        continue;
+      }
+      double a = (lo[k] - p[k]) / dir[k], b = (hi[k] - p[k]) / dir[k];
+      if (a > b) std::swap(a, b);
+      t0 = std::max(t0, a);
+      t1 = std::min(t1, b);
+      if (t0 > t1) box = false;
+    }
+    if (box) return true;
+    // Cylinder y^2 + z^2 <= r^2, x in [x1, x0] (x1 < x0 <= 0).
+    const double A = dir.y() * dir.y() + dir.z() * dir.z();
+    const double B = 2 * (p.y() * dir.y() + p.z() * dir.z());
+    const double C = p.y() * p.y() + p.z() * p.z() - shaft_r2;
+    double s0, s1;
+    if (A < 1e-18) {
+      if (C > 0) return false;
+      s0 = 0;
+      s1 = 1;
+    } else {
+      const double disc = B * B - 4 * A * C;
+      if (disc < 0) return false;
+      const double sq = std::sqrt(disc);
+      s0 = std::max(0.0, (-B - sq) / (2 * A));
+      s1 = std::min(1.0, (-B + sq) / (2 * A));
+      if (s0 > s1) return false;
+    }
+    // The x range along [s0, s1] must meet [x1, x0].
+    const double xa = p.x() + s0 * dir.x(), xb = p.x() + s1 * dir.x();
+    return std::max(xa, xb) >= shaft_x1 && std::min(xa, xb) <= shaft_x0;
+  }
+};
+
+double bilinear(const cv::Mat& m, double x, double y) {
+  if (!(x >= 0 && y >= 0 && x <= m.cols - 1 && y <= m.rows - 1)) return 0;
+  const int ix = std::min(static_cast<int>(x), m.cols - 2), iy = std::min(static_cast<int>(y), m.rows - 2);
+  const double fx = x - ix, fy = y - iy;
+  const float* r0 = m.ptr<float>(iy);
+  const float* r1 = m.ptr<float>(iy + 1);
+  return (1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) + fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]);
+}
+
+struct Scorer {
+  const std::vector<ViewData>& views;
+  const NeedleModel& needle;
+  const DriverSolid& solid;
+  geom::Pose nominal;
+  double penalty = 0;
+  int evaluations = 0;
+  double visible_length = 0, response_length = 0;  // of the last evaluation, px
+
+  // The line integral of the response along the visible part of the projected arc
+  // (samples weighted by their share of the projected curve's length), summed over the
+  // views and divided by the projected length of the nominal needle: a compressed
+  // projection cannot stack samples on the brightest spot. The response is reduced by
+  // `penalty` so that stretching the projection off the ridge costs.
+  double operator()(const NeedleOffset& o, const std::vector<Vector3d>& pts_n, bool coarse) {
+    ++evaluations;
+    const geom::Pose T_d_n = offsetPose(o) * nominal;
+    double sum = 0, norm = 0;
+    visible_length = response_length = 0;
+    const std::size_t n = pts_n.size();
+    std::vector<Vector2d> px(n);
+    std::vector<char> vis(n);
+    for (const ViewData& v : views) {
+      const geom::Pose T_c_n = v.view->T_c_d * T_d_n;
+      const cv::Mat& map = coarse ? v.coarse : v.fine;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vector3d p_c = T_c_n * pts_n[i];
+        vis[i] = p_c.z() > 1e-3 && !solid.hides(T_d_n * pts_n[i], v.camera_in_d);
+        px[i] = p_c.z() > 1e-3 ? v.view->camera.project(p_c) : Vector2d::Zero();
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!vis[i]) continue;
+        double w = 0;
+        if (i > 0) w += 0.5 * (px[i] - px[i - 1]).norm();
+        if (i + 1 < n) w += 0.5 * (px[i + 1] - px[i]).norm();
+        const double r = bilinear(map, v.mapX(px[i].x()), v.mapY(px[i].y()));
+        sum += w * (r - penalty);
+        response_length += w * r;
+        visible_length += w;
+      }
+      norm += v.nominal_length;
+    }
+    return sum / std::max(1e-9, norm);
+  }
+};
+
+struct RefineData {
+  Scorer* scorer;
+  const std::vector<Vector3d>* pts;
+  const NeedleSearchRange* range;
+};
+
+NeedleOffset fromUnit(const double* x, const NeedleSearchRange& r) {
+  return {x[0] * r.tx, x[1] * r.rx, x[2] * r.ry, x[3] * r.rz};
+}
+
+double refineObjective(unsigned, const double* x, double*, void* data) {
+  auto* d = static_cast<RefineData*>(data);
+  return (*d->scorer)(fromUnit(x, *d->range), *d->pts, false);
+}
+
+// Regions of interest, filter responses and background statistics of the usable views.
+std::vector<ViewData> prepareViews(const std::vector<NeedleView>& views, const NeedleModel& needle,
+                                   const NeedleDetectorOptions& opt, std::vector<cv::Rect>& rois) {
+  if (views.empty()) throw std::invalid_argument("detectNeedle: no views");
+  std::vector<ViewData> used;
+  used.reserve(views.size());
+  for (const NeedleView& v : views) {
+    if (v.image.empty() || v.image.cols != v.camera.width || v.image.rows != v.camera.height)
+      throw std::invalid_argument("detectNeedle: image size does not match the camera");
+    ViewData d;
+    d.view = &v;
+    d.roi = needleSearchRoi(v.camera, v.T_c_d, needle, opt.range, opt.roi_margin);
+    rois.push_back(d.roi);
+    if (d.roi.width < 8 || d.roi.height < 8) continue;
+    cv::Mat response;
+    const int up = std::max(1, opt.upsample);
+    if (up == 1) {
+      response = lineFilter(v.image, d.roi, opt.filter);
+    } else {
+      // The ROI with context, upsampled (bicubic), filtered at scales in upsampled pixels.
+      const int border = 8;
+      const cv::Rect crop = cv::Rect(d.roi.x - border, d.roi.y - border, d.roi.width + 2 * border,
+                                     d.roi.height + 2 * border) &
+                            cv::Rect(0, 0, v.image.cols, v.image.rows);
+      cv::Mat grey = v.image(crop), big;
+      if (grey.type() == CV_8UC3) cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
+      cv::resize(grey, big, cv::Size(), up, up, cv::INTER_CUBIC);
+      LineFilterOptions f = opt.filter;
+      for (double& s : f.scales) s *= up;
+      response = lineFilter(big, cv::Rect((d.roi.x - crop.x) * up, (d.roi.y - crop.y) * up,
+                                          d.roi.width * up, d.roi.height * up), f);
+    }
+    d.up = up;
+    cv::GaussianBlur(response, d.coarse, cv::Size(0, 0), opt.coarse_blur * up);
+    if (opt.fine_blur > 0)
+      cv::GaussianBlur(response, d.fine, cv::Size(0, 0), opt.fine_blur * up);
+    else
+      d.fine = response;
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(d.fine, mean, stddev);
+    d.mean = mean[0];
+    d.stddev = stddev[0];
+    d.camera_in_d = v.T_c_d.inverse().translation();
+    {
+      const std::vector<Vector3d> pts = needle.arcPoints(std::max(2, opt.score_points));
+      const geom::Pose T_c_n = v.T_c_d * needle.T_d_n_nominal();
+      for (std::size_t i = 1; i < pts.size(); ++i)
+        d.nominal_length += (v.camera.project(T_c_n * pts[i]) - v.camera.project(T_c_n * pts[i - 1])).norm();
+    }
+    used.push_back(std::move(d));
+  }
+  return used;
+}
+
+DriverSolid driverSolid(const JawModel& jaws, const NeedleDetectorOptions& opt) {
+  DriverSolid solid;
+  const double m = opt.occlusion_margin;
+  const double x0 = -jaws.jaw_length + jaws.tip_overhang;
+  solid.lo = Vector3d(x0 - m, -opt.jaw_gap / 2 - jaws.jaw_thickness - m, -jaws.jaw_width / 2 - m);
+  solid.hi = Vector3d(jaws.tip_overhang + m, opt.jaw_gap / 2 + jaws.jaw_thickness + m, jaws.jaw_width / 2 + m);
+  solid.shaft_x0 = x0;
+  solid.shaft_x1 = x0 - opt.shaft_length;
+  solid.shaft_r2 = (jaws.shaft_radius + m) * (jaws.shaft_radius + m);
+  return solid;
+}
+
+}  // namespace
+
+double needleScore(const std::vector<NeedleView>& views, const NeedleModel& needle,
+                   const JawModel& jaws, const NeedleOffset& offset,
+                   const NeedleDetectorOptions& opt) {
+  std::vector<cv::Rect> rois;
+  const std::vector<ViewData> used = prepareViews(views, needle, opt, rois);
+  if (used.empty()) return 0;
+  const DriverSolid solid = driverSolid(jaws, opt);
+  Scorer scorer{used, needle, solid, needle.T_d_n_nominal(), opt.length_penalty};
+  return scorer(offset, needle.arcPoints(std::max(2, opt.score_points)), false);
+}
+
+NeedleDetection detectNeedle(const std::vector<NeedleView>& views, const NeedleModel& needle,
+                             const JawModel& jaws, const NeedleDetectorOptions& opt) {
+  NeedleDetection result;
+  const std::vector<ViewData> used = prepareViews(views, needle, opt, result.rois);
+  if (used.empty()) {
+    result.status = NeedleStatus::NotInView;
+    result.message = "no camera sees the needle's search region";
+    return result;
+  }
+
+  const DriverSolid solid = driverSolid(jaws, opt);
+  Scorer scorer{used, needle, solid, needle.T_d_n_nominal(), opt.length_penalty};
+
+  // Coarse grid on the blurred response.
+  const std::vector<Vector3d> model = needle.arcPoints(std::max(2, opt.model_points));
+  const std::vector<Vector3d> samples = needle.arcPoints(std::max(2, opt.score_points));
+  const NeedleSearchRange& r = opt.range;
+  const auto grid = [](int n, int i) { return n <= 1 ? 0.0 : -1.0 + 2.0 * i / (n - 1); };
+  struct Cell {
+    std::array<int, 4> idx;
+    double score;
+  };
+  std::vector<Cell> cells;
+  cells.reserve(static_cast<std::size_t>(opt.grid_tx) * opt.grid_rx * opt.grid_ry * opt.grid_rz);
+  for (int a = 0; a < opt.grid_tx; ++a)
+    for (int b = 0; b < opt.grid_rx; ++b)
+      for (int c = 0; c < opt.grid_ry; ++c)
+        for (int d = 0; d < opt.grid_rz; ++d) {
+          const NeedleOffset o{grid(opt.grid_tx, a) * r.tx, grid(opt.grid_rx, b) * r.rx,
+                               grid(opt.grid_ry, c) * r.ry, grid(opt.grid_rz, d) * r.rz};
+          cells.push_back({{a, b, c, d}, scorer(o, model, true)});
+        }
+  std::sort(cells.begin(), cells.end(), [](const Cell& p, const Cell& q) { return p.score > q.score; });
+  std::vector<Cell> starts;
+  for (const Cell& cell : cells) {
+    if (static_cast<int>(starts.size()) >= opt.refine_starts) break;
+    bool apart = true;
+    for (const Cell& s : starts) {
+      int dist = 0;
+      for (int k = 0; k < 4; ++k) dist = std::max(dist, std::abs(cell.idx[k] - s.idx[k]));
+      if (dist < 2) apart = false;
+    }
+    if (apart) starts.push_back(cell);
+  }
+
+  // Refinement on the sharp response, in units of the range (BOBYQA within the bounds).
+  RefineData data{&scorer, &samples, &r};
+  double best = -1;
+  std::array<double, 4> best_x{0, 0, 0, 0};
+  for (const Cell& s : starts) {
+    std::vector<double> x{grid(opt.grid_tx, s.idx[0]), grid(opt.grid_rx, s.idx[1]),
+                          grid(opt.grid_ry, s.idx[2]), grid(opt.grid_rz, s.idx[3])};
+    nlopt::opt solver(nlopt::LN_BOBYQA, 4);
+    solver.set_lower_bounds(std::vector<double>(4, -1.0));
+    solver.set_upper_bounds(std::vector<double>(4, 1.0));
+    solver.set_max_objective(refineObjective, &data);
+    solver.set_maxeval(opt.max_evaluations);
+    solver.set_xtol_abs(1e-4);
+    // Initial steps about half a grid cell.
+    solver.set_initial_step(std::vector<double>{1.0 / std::max(1, opt.grid_tx - 1),
+                                                1.0 / std::max(1, opt.grid_rx - 1),
+                                                1.0 / std::max(1, opt.grid_ry - 1),
+                                                1.0 / std::max(1, opt.grid_rz - 1)});
+    double value = 0;
+    try {
+      solver.optimize(x, value);
+    } catch (const std::exception&) {
+      value = refineObjective(4, x.data(), nullptr, &data);  // keep the last iterate
+    }
+    if (value > best) {
+      best = value;
+      std::copy(x.begin(), x.end(), best_x.begin());
+    }
+  }
+
+  result.offset = fromUnit(best_x.data(), r);
+  result.T_d_n = T_d_n(needle, result.offset);
+  result.objective = best;
+  scorer(result.offset, samples, false);
+  double nominal = 0;
+  for (const ViewData& v : used) nominal += v.nominal_length;
+  result.coverage = scorer.visible_length / std::max(1e-9, nominal);
+  result.score = scorer.visible_length > 0 ? scorer.response_length / scorer.visible_length : 0;
+  result.evaluations = scorer.evaluations;
+  double mean = 0, var = 0;
+  for (const ViewData& v : used) {
+    mean += v.mean / used.size();
+    var += v.stddev * v.stddev / used.size();
+  }
+  result.background = mean;
+  result.contrast = (result.score - mean) / std::max(1e-9, std::sqrt(var));
+  if (best >= opt.min_objective && result.score >= opt.min_score &&
+      result.contrast >= opt.min_contrast &&
+      result.coverage >= opt.min_coverage) {
+    result.status = NeedleStatus::Found;
+  } else {
+    result.status = NeedleStatus::NoNeedle;
+    result.message = "the best needle pose's response (" + std::to_string(result.score) +
+                     " over " + std::to_string(result.coverage) +
+                     " of the arc) is indistinguishable from the background";
+  }
+  return result;
+}
+
+}  // namespace stentsew::vision

@@ -1,0 +1,45 @@
+// The renderer on the cell's scene: driver A holding the needle near the sewing pose, the
+// mandrel adaptor and mandrel on robot C's flange behind it, one 640 x 480 frame (3x
+// supersampling, default noise model), and a stereo pair.
+// Run: build/tests/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "support/needle_scenes.hpp"
+
+namespace {
+
+using namespace stentsew;
+
+// One core: OpenCV's own threads off.
+const bool kSingleThreaded = (cv::setNumThreads(1), true);
+
+sim::Scene cellScene() {
+  std::mt19937 rng(1);
+  test::NeedleCase c = test::randomNeedleCase(rng, true);
+  // The mandrel on C's flange 0.1 m below the jaws, its axis across the image.
+  geom::Pose T_c_ee = geom::Pose::Identity();
+  T_c_ee.linear() << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+  T_c_ee.translation() = Eigen::Vector3d(-0.12, 0.03, 0.55);
+  sim::addMandrelOnFlange(c.scene, test::defaultCell(), T_c_ee);
+  return c.scene;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  const sim::Scene scene = cellScene();
+  const sim::Renderer renderer(test::cellStereoCamera().left);
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+}
+
+void BM_RenderStereoPair(benchmark::State& state) {
+  const sim::Scene scene = cellScene();
+  const sim::StereoRenderer renderer(test::cellStereoCamera());
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+}
+
+}  // namespace
+
+BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderStereoPair)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
