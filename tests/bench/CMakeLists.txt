@@ -15,11 +15,16 @@ endfunction()
 stentsew_add_bench(bench_ik ik_bench.cpp LIBS stentsew_robot)
 stentsew_add_bench(bench_plan plan_bench.cpp
   LIBS stentsew_design stentsew_mesh stentsew_plan stentsew_cell)
+if(TARGET stentsew_sim)  # the tracking benchmark runs on rendered frames
+  stentsew_add_bench(bench_tracking tracking_bench.cpp LIBS stentsew_vision stentsew_sim stentsew_cell)
+endif()
 stentsew_add_bench(bench_gmm gmm_bench.cpp LIBS stentsew_learn)
 # Driver of gmm_sklearn.py (the cross-check of EM against scikit-learn); not a benchmark.
 add_executable(bench_gmm_fit gmm_fit_driver.cpp)
 target_link_libraries(bench_gmm_fit PRIVATE stentsew_learn)
 target_include_directories(bench_gmm_fit PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+stentsew_add_bench(bench_demo demo_bench.cpp LIBS stentsew_demo)
 stentsew_add_bench(bench_sim sim_bench.cpp LIBS stentsew_sim stentsew_design stentsew_cell stentsew_vision)
+stentsew_add_bench(bench_vision vision_bench.cpp LIBS stentsew_sim stentsew_vision stentsew_cell)
 stentsew_add_bench(bench_render render_bench.cpp LIBS stentsew_sim ${OpenCV_LIBS})
 stentsew_add_bench(bench_needle needle_bench.cpp LIBS stentsew_sim stentsew_vision ${OpenCV_LIBS})
