@@ -51,6 +51,30 @@ Spreads alignedSpreads(const std::vector<demo::PrimitiveSamples>& aligned) {
   return s;
 }
 
+// K consecutive time slices with equal sample counts, each component the slice's mean and
+// covariance (plus 1e-6 on the diagonal: Z is standardised): the time-based initialisation
+// of trajectory GMMs (Calinon 2007), which puts components at the ends of the primitive.
+Gmm timeSlicedInit(const Eigen::MatrixXd& Z, int K) {
+  std::vector<Eigen::Index> order(Z.rows());
+  for (Eigen::Index i = 0; i < Z.rows(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return Z(a, 0) < Z(b, 0); });
+  Gmm g;
+  g.priors.resize(K);
+  const Eigen::Index N = Z.rows();
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Index b = k * N / K, e = (k + 1) * N / K;
+    Eigen::MatrixXd S(e - b, Z.cols());
+    for (Eigen::Index i = b; i < e; ++i) S.row(i - b) = Z.row(order[i]);
+    const Eigen::RowVectorXd mu = S.colwise().mean();
+    const Eigen::MatrixXd C = S.rowwise() - mu;
+    g.priors[k] = static_cast<double>(e - b) / N;
+    g.means.push_back(mu.transpose());
+    g.covariances.push_back(C.transpose() * C / static_cast<double>(e - b) +
+                            1e-6 * Eigen::MatrixXd::Identity(Z.cols(), Z.cols()));
+  }
+  return g;
+}
+
 }  // namespace
 
 Eigen::Matrix3d karcherMean(const std::vector<Eigen::Matrix3d>& rotations) {
@@ -165,17 +189,25 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
     fit.message = fmt::format("primitive {}: no GMM could be fitted ({})", index, cvr.message);
     return fit;
   }
-  if (cvr.fit.status != EmStatus::Converged)
-    fit.notes.push_back(fmt::format("P{}: EM with K = {}: {}: {}", index, cvr.best_k,
-                                    toString(cvr.fit.status), cvr.fit.message));
-  P.K = cvr.fit.gmm.components();
-  P.gmm = cvr.fit.gmm;
+  // The final fit: EM from k-means++ (the CV refit) and from time slices; the higher
+  // likelihood wins.
+  EmResult best = cvr.fit;
+  if (static_cast<Eigen::Index>(cvr.best_k) * 2 <= Z.rows()) {
+    const EmResult sliced = fitGmm(Z, timeSlicedInit(Z, cvr.best_k), cv.em);
+    if (sliced.ok() && sliced.gmm.components() == cvr.best_k &&
+        (!best.ok() || sliced.mean_log_likelihood > best.mean_log_likelihood))
+      best = sliced;
+  }
+  P.K = best.gmm.components();
+  P.gmm = best.gmm;
   for (int k = 0; k < P.K; ++k) {
-    P.gmm.means[k] = centre.transpose() + scale.cwiseProduct(cvr.fit.gmm.means[k]);
-    P.gmm.covariances[k] = scale.asDiagonal() * cvr.fit.gmm.covariances[k] * scale.asDiagonal();
+    P.gmm.means[k] = centre.transpose() + scale.cwiseProduct(best.gmm.means[k]);
+    P.gmm.covariances[k] = scale.asDiagonal() * best.gmm.covariances[k] * scale.asDiagonal();
     P.gmm.covariances[k] = 0.5 * (P.gmm.covariances[k] + P.gmm.covariances[k].transpose()).eval();
   }
   P.gmm.validate();
+  if (best.status != EmStatus::Converged)
+    fit.notes.push_back(fmt::format("P{}: EM with K = {}: {}: {}", index, P.K, toString(best.status), best.message));
 
   // 5. GMR at the control steps.
   const Gmr gmr(P.gmm, 1, options.gmr);

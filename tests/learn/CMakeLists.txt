@@ -9,3 +9,7 @@ foreach(src IN LISTS STENTSEW_LEARN_TESTS)
   get_filename_component(name ${src} NAME_WE)
   stentsew_add_test(learn_${name} ${src} LIBS ${learn_test_libs})
 endforeach()
+# The CLI tests run build/stentsew (STENTSEW_BINARY).
+if(TARGET learn_learn_cli_test)
+  add_dependencies(learn_learn_cli_test stentsew)
+endif()

@@ -266,6 +266,7 @@ struct P1Check {
   testing::PathMatch match;
   double r_piercing_min = INFINITY, r_outside_min = INFINITY, r_max = 0;
   double piercing_begin = 0, piercing_end = 0;  // learned time of the matches
+  geom::PoseError end;  // learned final pose against the nominal final pose (no overshoot)
 };
 
 P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
@@ -275,6 +276,7 @@ P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
     if (nom.t[j] >= nominal.piercing.first && nom.t[j] <= nominal.piercing.second) piercing.push_back(nom.T_ref_x[j]);
   P1Check c;
   c.match = testing::matchPath(piercing, p1.t, p1.mean);
+  c.end = geom::poseError(p1.mean.back(), nom.T_ref_x.back());
   c.piercing_begin = *std::min_element(c.match.matched_t.begin(), c.match.matched_t.end());
   c.piercing_end = *std::max_element(c.match.matched_t.begin(), c.match.matched_t.end());
   for (std::size_t k = 0; k < p1.t.size(); ++k) {
@@ -293,6 +295,11 @@ void expectP1Reproduced(const P1Check& c, const Primitive& p1, double nominal_pi
   EXPECT_LT(c.match.rms_rotation_deg, 1.0) << "max " << c.match.max_rotation_deg;
   // The matches cover a part of the learned P1 proportionate to the piercing's share.
   EXPECT_GT(c.piercing_end - c.piercing_begin, 0.6 * nominal_piercing_s / nominal_p1_s * p1.duration_demo);
+  // Nearest-pose matching would not see a reference running on past the nominal end: the
+  // final position is checked here; the final orientation is only reported (GMR with the
+  // cross-validated K overshoots the needle's deceleration at the end of P1 by degrees:
+  // a known weakness, see README "Learning").
+  EXPECT_LT(c.end.translation, 0.0003);
   EXPECT_EQ(c.r_piercing_min, c.r_max) << "R is largest (slowest) over the piercing";
   EXPECT_LT(c.r_outside_min, c.r_max) << "and smaller somewhere else";
 }
@@ -312,11 +319,11 @@ TEST(LearnPrimitives, ShippedDemonstrationsReproduceTheNominalPiercing) {
   EXPECT_NEAR(p1.duration_demo, defaults.durations[0], defaults.duration_spread * defaults.durations[0]);
   const P1Check c = checkP1(nominal, p1);
   expectP1Reproduced(c, p1, nominal.piercing.second - nominal.piercing.first, defaults.durations[0]);
-  std::printf("shipped demos: P1 piercing RMS %.4f mm (max %.4f), %.3f deg (max %.3f); R piercing %g, "
-              "elsewhere down to %g; learned piercing %.2f-%.2f s of %.2f s\n",
+  std::printf("shipped demos: P1 piercing RMS %.4f mm (max %.4f), %.3f deg (max %.3f); end %.4f mm, %.3f deg; "
+              "R piercing %g, elsewhere down to %g; learned piercing %.2f-%.2f s of %.2f s\n",
               1e3 * c.match.rms_position, 1e3 * c.match.max_position, c.match.rms_rotation_deg,
-              c.match.max_rotation_deg, c.r_piercing_min, c.r_outside_min, c.piercing_begin, c.piercing_end,
-              p1.duration_demo);
+              c.match.max_rotation_deg, 1e3 * c.end.translation, c.end.rotation / kDeg, c.r_piercing_min,
+              c.r_outside_min, c.piercing_begin, c.piercing_end, p1.duration_demo);
 }
 
 TEST(LearnPrimitives, FreshSynthesisedSetsWithMoreNoiseReproduceTheNominalPiercing) {
@@ -344,10 +351,10 @@ TEST(LearnPrimitives, FreshSynthesisedSetsWithMoreNoiseReproduceTheNominalPierci
     }
     const P1Check c = checkP1(s, r.primitives[0]);
     expectP1Reproduced(c, r.primitives[0], s.piercing.second - s.piercing.first, o.durations[0]);
-    std::printf("seed %u, %d trials, noise x%.1f: P1 piercing RMS %.4f mm, %.3f deg; R piercing %g, elsewhere "
-                "down to %g\n",
+    std::printf("seed %u, %d trials, noise x%.1f: P1 piercing RMS %.4f mm, %.3f deg; end %.4f mm, %.3f deg; "
+                "R piercing %g, elsewhere down to %g\n",
                 k.seed, k.trials, k.noise_scale, 1e3 * c.match.rms_position, c.match.rms_rotation_deg,
-                c.r_piercing_min, c.r_outside_min);
+                1e3 * c.end.translation, c.end.rotation / kDeg, c.r_piercing_min, c.r_outside_min);
   }
 }
 
