@@ -2,12 +2,12 @@
 # Times the whole `stentsew learn` of the shipped demonstrations (5 primitives, 5-fold CV
 # over K = 2..12, EM refit, GMR at 20 Hz, file written) and prints the median of the runs.
 # Target (issue 4): <= 2 s. Uses hyperfine when installed (its median), else a shell loop.
-# Usage: bash tests/bench/learn_bench.sh [build-dir] [runs]
+# Usage: bash tests/bench/learn_bench.sh [build-dir] [runs] [demos-dir]
 set -euo pipefail
 build=${1:-build}
 runs=${2:-7}
 here=$(cd "$(dirname "$0")" && pwd)
-demos="$here/../../demos"
+demos=${3:-"$here/../../demos"}
 bin="$build/stentsew"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -27,4 +27,4 @@ else
   done
   median=$(printf '%s\n' "${times[@]}" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
 fi
-printf 'stentsew learn (shipped demos, %d runs): median %.3f s (target <= 2 s)\n' "$runs" "$median"
+printf 'stentsew learn %s (%d runs): median %.3f s wall (target <= 2 s)\n' "$demos" "$runs" "$median"
