@@ -356,6 +356,18 @@ TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
       output.bodies.push_back(tb);
       continue;
     }
+    // Strongly foreshortened markers (judged with the last pose) have the least accurate
+    // corners: they are tracked but left out of the pose unless nothing else is seen.
+    if (last_pose_[b] && options_.max_pose_view_angle < M_PI / 2) {
+      std::vector<MarkerObservation> frontal;
+      for (const MarkerObservation& o : obs) {
+        const geom::Pose T_c_mk = *last_pose_[b] * body.find(o.id)->T_b_mk;
+        const Eigen::Vector3d to_camera = -T_c_mk.translation().normalized();
+        if (T_c_mk.linear().col(2).dot(to_camera) >= std::cos(options_.max_pose_view_angle))
+          frontal.push_back(o);
+      }
+      if (!frontal.empty()) obs = std::move(frontal);
+    }
     BodyPoseOptions po = options_.body_pose;
     if (last_pose_[b]) po.prior_T_c_b = &*last_pose_[b];
     tb.pose = estimateBodyPose(body, obs, camera_, po);

@@ -18,7 +18,8 @@
 //     of interest around each marker of a body that is not tracked but predicted visible
 //     (projected with the body's last pose). Detections start tracks for markers that are
 //     not tracked; a scheduled re-detection also replaces (re-anchors) the tracked ones.
-//  5. Per body: estimateBodyPose on its markers' observations (prior: the last pose); the
+//  5. Per body: estimateBodyPose on its markers' observations (prior: the last pose, which
+//     resolves IPPE's ambiguity without flips; strongly foreshortened markers left out); the
 //     markers it rejects (inconsistent with the others) lose their track.
 // Frames: c the camera, b a body (MarkerBody). Units: px, m, s.
 #include <Eigen/Core>
@@ -81,7 +82,10 @@ struct MarkerTrackerOptions {
   // A body's marker is predicted visible when its face normal makes an angle below this
   // with the direction to the camera and its projected corners are in the image.
   double max_view_angle = 75 * M_PI / 180;
-  // Step 5.
+  // Step 5. Markers seen at more than this angle between face normal and line of sight
+  // (with the body's last pose) are left out of the pose while others are available: their
+  // corners are the least accurate (~1 px at 70 deg) and cost millimetres in the pose.
+  double max_pose_view_angle = 60 * M_PI / 180;
   BodyPoseOptions body_pose;
   bool estimate_body_poses = true;
 };

@@ -32,9 +32,9 @@ inline CameraModel cellCamera() {
   return cam;
 }
 
-// Face `face` of a prism with `faces` faces towards the camera, the prism's axis z_a along
-// -y_c (image up), at p_c.
-inline geom::Pose faceTowardsCamera(int faces, int face, const Eigen::Vector3d& p_c) {
+// Face `face` of a prism with `faces` faces towards the camera (a fractional face: between
+// two faces), the prism's axis z_a along -y_c (image up), at p_c.
+inline geom::Pose faceTowardsCamera(int faces, double face, const Eigen::Vector3d& p_c) {
   Eigen::Matrix3d R_c_a0;  // face 0 towards the camera: x_a = -z_c, y_a = x_c, z_a = -y_c
   R_c_a0.col(0) = -Eigen::Vector3d::UnitZ();
   R_c_a0.col(1) = Eigen::Vector3d::UnitX();
@@ -55,17 +55,18 @@ struct AdaptorMotion {
   }
 };
 
-// The three adaptors at 0.45 m: the mandrel adaptor in the middle, driver A left, driver B
-// right, with realistic speeds (default 20 mm/s and 20 deg/s, in differing directions).
+// The three adaptors at 0.45 m: the mandrel adaptor in the middle (one face towards the
+// camera, its neighbours at 45 deg), driver A left and driver B right (turned so that two
+// faces are seen, as the pentagonal adaptors are meant to be), with realistic speeds (default 20 mm/s and 20 deg/s, in differing directions).
 inline std::vector<AdaptorMotion> cellMotions(double speed = 0.02, double rate = 20 * M_PI / 180) {
   std::vector<AdaptorMotion> m(3);
   m[0] = {"mandrel_adaptor", faceTowardsCamera(8, 0, {0.0, 0.0, 0.45}),
           speed * Eigen::Vector3d(0.8, 0.6, 0.0),
           rate * Eigen::Vector3d(0.2, 0.97, 0.1).normalized()};
-  m[1] = {"driver_A", faceTowardsCamera(5, 0, {-0.085, 0.01, 0.44}),
+  m[1] = {"driver_A", faceTowardsCamera(5, 0.5, {-0.085, 0.01, 0.44}),
           speed * Eigen::Vector3d(-0.6, 0.0, 0.8),
           rate * Eigen::Vector3d(0.3, -0.95, 0.0).normalized()};
-  m[2] = {"driver_B", faceTowardsCamera(5, 0, {0.085, -0.01, 0.46}),
+  m[2] = {"driver_B", faceTowardsCamera(5, -0.3, {0.085, -0.01, 0.46}),
           speed * Eigen::Vector3d(0.0, -0.8, -0.6),
           rate * Eigen::Vector3d(-0.1, 0.9, 0.3).normalized()};
   return m;
