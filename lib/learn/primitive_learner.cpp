@@ -158,6 +158,12 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
     fit.demos.push_back(std::move(demo_curve));
   }
 
+  // The chart r = log(R_mean^T R) is singular at |r| = pi: report data close to it.
+  const double r_max = X.rightCols<3>().rowwise().norm().maxCoeff();
+  if (r_max > 0.8 * M_PI)
+    fit.notes.push_back(fmt::format("P{}: orientations reach {:.0f} deg from the mean orientation (the rotation-vector "
+                                    "chart is singular at 180 deg)", index, r_max * kDeg));
+
   // 3. Standardise.
   const Eigen::RowVectorXd centre = X.colwise().mean();
   Eigen::VectorXd scale(kDims);
