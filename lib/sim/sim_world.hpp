@@ -109,6 +109,8 @@ class SimWorld {
   // Throws std::invalid_argument for an initial configuration outside the limits.
   SimWorld(const cell::CellConfig& cell, const SimNoise& noise,
            const design::DesignTruth& truth, unsigned seed, const SimOptions& options = {});
+  SimWorld(const SimWorld&) = delete;  // the tracker and observers refer to this world
+  SimWorld& operator=(const SimWorld&) = delete;
 
   // --- time ---
   double time() const { return static_cast<double>(steps_) * options_.step; }
