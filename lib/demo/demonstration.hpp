@@ -29,7 +29,7 @@ struct DemoMeta {
 // A's and B's jaw frames (dA, dB), the mandrel m and the needle n. jaw_*: true = closed;
 // holder: who holds the needle, 'A' or 'B'. Sample i is CSV line i + 2 (line 1 = header).
 struct Trial {
-  std::string file;            // as read / to be written (name only, e.g. "trial-01.csv")
+  std::string file;            // the path it was read from (errors name it), or a name
   std::vector<double> t;       // s, strictly increasing
   std::vector<geom::Pose> T_c_dA, T_c_dB, T_c_m, T_c_n;
   std::vector<bool> jaw_A, jaw_B;
