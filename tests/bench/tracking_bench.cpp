@@ -71,6 +71,15 @@ void BM_TrackingPathKltOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackingPathKltOnly)->Unit(benchmark::kMillisecond);
 
+// The tracking path up to the observations (no body poses), for the breakdown.
+void BM_TrackingPathNoPose(benchmark::State& state) {
+  MarkerTrackerOptions o;
+  o.redetect_every = 0;
+  o.estimate_body_poses = false;
+  runTracker(state, o);
+}
+BENCHMARK(BM_TrackingPathNoPose)->Unit(benchmark::kMillisecond);
+
 // Full detection (ArUco + edge-line refinement) and the three body poses, every frame.
 void BM_FullDetection(benchmark::State& state) {
   const auto& f = frames();
