@@ -201,5 +201,61 @@ TEST_F(NeedleTest, HandoverPassesTheNeedle) {
   }
 }
 
+
+// A needle released by its only holder while it is in the fabric stays there, moving with
+// the mandrel: robot C placed by IK so that driver A's needle (at home) has its tip below
+// the fabric of slot 0.
+TEST_F(NeedleTest, ReleaseInTheFabricLeavesTheNeedleThere) {
+  SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 5);
+  const geom::Pose T_w_n = probe.world->T_w_n();
+  const double h = std::sqrt(needle.radius * needle.radius - 4e-6);
+  // The first slot, and turn of the mandrel about its normal, that C can reach.
+  robot::IkResult ik;
+  geom::Pose T_m_n;
+  for (int slot = 0; slot < 10 && !ik.ok(); ++slot)
+    for (int turn = 0; turn < 8 && !ik.ok(); ++turn) {
+      const geom::Pose& T_m_s = probe.world->fabric().slots()[slot].T_m_s;
+      T_m_n = T_m_s * test::T_s_n_sweep(0, 0, h, 0.0, needle.arc);
+      const geom::Pose T_w_m = T_w_n * T_m_n.inverse();
+      // The needle stays fixed: the mandrel turns about the slot normal through the needle's
+      // centre (the tip stays below the fabric).
+      const Eigen::Vector3d c_w = T_w_n.translation();
+      geom::Pose about = geom::Pose::Identity();
+      const Eigen::Vector3d axis = (T_w_m.linear() * T_m_s.linear().col(2)).normalized();
+      about.linear() = Eigen::AngleAxisd(turn * M_PI / 4, axis).toRotationMatrix();
+      about.translation() = c_w - about.linear() * c_w;
+      const geom::Pose T_w_m_turned = about * T_w_m;
+      T_m_n = T_w_m_turned.inverse() * T_w_n;
+      const geom::Pose T_w_ee = T_w_m_turned * cell.T_ee_m.inverse();
+      robot::IkOptions ik_options;
+      ik_options.max_starts = 16;
+      ik = robot::solveIk(cell.armC().model, cell.armC().T_w_base.inverse() * T_w_ee,
+                          cell.armC().q_home, ik_options);
+    }
+  ASSERT_TRUE(ik.ok()) << ik.message;
+  SimOptions o;
+  o.q_initial[2] = ik.q;
+  SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 5, o);
+  SimWorld& w = *sim.world;
+  sim.drivers.clock->sleepUntil(0.01);
+  EXPECT_TRUE(w.stitches().inFabric());
+  const double t0 = w.time();
+  sim.drivers.needleDriver('A').open();
+  waitJaws(sim);
+  EXPECT_EQ(w.needlePlace(), NeedlePlace::InFabric);
+  EXPECT_EQ(w.needleHolder(), -1);
+  bool in_fabric_event = false;
+  for (const auto& e : w.events()) in_fabric_event = in_fabric_event || e.kind == SimEvent::HandoverMissedInFabric;
+  EXPECT_TRUE(in_fabric_event);
+  EXPECT_TRUE(w.scoreAttempt(t0, w.time()).handover_missed);
+  // It moves with the mandrel: turn C's last joint.
+  Eigen::VectorXd q = ik.q;
+  q[6] += 0.2;
+  ASSERT_TRUE(sim.drivers.arm('C').commandJoints(q, 0.5).ok());
+  sim.drivers.clock->sleepUntil(w.time() + 1.5);
+  EXPECT_LT(geom::poseError(w.T_w_m().inverse() * w.T_w_n(), T_m_n).translation, 1e-9);
+  EXPECT_GT((w.T_w_n().translation() - T_w_n.translation()).norm(), 1e-3);
+}
+
 }  // namespace
 }  // namespace stentsew::sim
