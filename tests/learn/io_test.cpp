@@ -136,7 +136,9 @@ void expectRejected(const std::function<void(YAML::Node&)>& damage, const std::s
     const std::string msg = e.what();
     EXPECT_NE(msg.find("damaged.yaml"), std::string::npos) << msg;
     EXPECT_NE(msg.find(expected), std::string::npos) << msg;
-    if (with_line) EXPECT_NE(msg.find("(line "), std::string::npos) << msg;
+    if (with_line) {
+      EXPECT_NE(msg.find("(line "), std::string::npos) << msg;
+    }
     EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
   }
 }
