@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
+
+#include "vision/marker_pose.hpp"
 #include <set>
 #include <stdexcept>
 
@@ -160,6 +162,35 @@ bool MarkerTracker::verifyId(const cv::Mat& grey, const MarkerObservation& m) co
   const int errors = cv::countNonZero(bits != expected);
   const int allowed = static_cast<int>(std::floor(options_.max_id_bit_errors * n * n));
   return errors <= allowed && border_errors <= 2;
+}
+
+// Levenberg-Marquardt over all corners from the last pose; ok only when every marker
+// reprojects within the body estimator's max_reprojection_px (else the caller falls back to
+// the full hypothesis search, which also rejects inconsistent markers).
+BodyPose MarkerTracker::refineFromPrior(const MarkerBody& body, const std::vector<MarkerObservation>& obs,
+                                        const geom::Pose& prior) const {
+  BodyPose out;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const MarkerObservation& o : obs) {
+    const auto corners = body.find(o.id)->corners();
+    for (int i = 0; i < 4; ++i) {
+      points.push_back(corners[i]);
+      pixels.push_back(o.corners[i]);
+    }
+  }
+  geom::Pose T = prior;
+  out.reprojection_rms = refineBodyPose(points, pixels, camera_, T, options_.body_pose.max_iterations, &out.covariance);
+  if (!geom::isFinite(T) || !(out.reprojection_rms <= options_.body_pose.max_reprojection_px)) return out;
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    const std::vector<Eigen::Vector3d> p(points.begin() + 4 * k, points.begin() + 4 * k + 4);
+    const std::vector<Eigen::Vector2d> q(pixels.begin() + 4 * k, pixels.begin() + 4 * k + 4);
+    if (!(reprojectionRms(p, q, T, camera_) <= options_.body_pose.max_reprojection_px)) return out;
+    out.markers_used.push_back(obs[k].id);
+  }
+  out.ok = true;
+  out.T_c_b = T;
+  return out;
 }
 
 TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
@@ -368,9 +399,15 @@ TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
       }
       if (!frontal.empty()) obs = std::move(frontal);
     }
-    BodyPoseOptions po = options_.body_pose;
-    if (last_pose_[b]) po.prior_T_c_b = &*last_pose_[b];
-    tb.pose = estimateBodyPose(body, obs, camera_, po);
+    bool all_tracked = true;
+    for (const MarkerObservation& o : obs) all_tracked = all_tracked && markers.at(o.id).state == TrackState::Tracked;
+    if (last_pose_[b] && all_tracked && options_.refine_from_last_pose)
+      tb.pose = refineFromPrior(body, obs, *last_pose_[b]);
+    if (!tb.pose.ok) {
+      BodyPoseOptions po = options_.body_pose;
+      if (last_pose_[b]) po.prior_T_c_b = &*last_pose_[b];
+      tb.pose = estimateBodyPose(body, obs, camera_, po);
+    }
     if (!tb.pose.ok) {
       tb.reason = tb.pose.message;
       last_pose_[b].reset();

@@ -18,9 +18,11 @@
 //     of interest around each marker of a body that is not tracked but predicted visible
 //     (projected with the body's last pose). Detections start tracks for markers that are
 //     not tracked; a scheduled re-detection also replaces (re-anchors) the tracked ones.
-//  5. Per body: estimateBodyPose on its markers' observations (prior: the last pose, which
-//     resolves IPPE's ambiguity without flips; strongly foreshortened markers left out); the
-//     markers it rejects (inconsistent with the others) lose their track.
+//  5. Per body: when all its markers were tracked, LM from the last pose over their corners;
+//     otherwise (or when a marker then reprojects badly) estimateBodyPose on its markers'
+//     observations with the last pose as prior (which resolves IPPE's ambiguity without
+//     flips); strongly foreshortened markers left out; the markers the estimator rejects
+//     (inconsistent with the others) lose their track.
 // Frames: c the camera, b a body (MarkerBody). Units: px, m, s.
 #include <Eigen/Core>
 #include <array>
@@ -86,6 +88,10 @@ struct MarkerTrackerOptions {
   // (with the body's last pose) are left out of the pose while others are available: their
   // corners are the least accurate (~1 px at 70 deg) and cost millimetres in the pose.
   double max_pose_view_angle = 60 * M_PI / 180;
+  // When all of a body's markers were tracked (none newly detected), refine its last pose
+  // over their corners (LM) instead of the full IPPE hypothesis search; falls back to the
+  // search when a marker reprojects worse than body_pose.max_reprojection_px.
+  bool refine_from_last_pose = true;
   BodyPoseOptions body_pose;
   bool estimate_body_poses = true;
 };
@@ -144,6 +150,8 @@ class MarkerTracker {
   };
   std::vector<MarkerObservation> detectIn(const cv::Mat& grey, const cv::Rect& roi) const;
   bool verifyId(const cv::Mat& grey, const MarkerObservation& m) const;
+  BodyPose refineFromPrior(const MarkerBody& body, const std::vector<MarkerObservation>& obs,
+                           const geom::Pose& prior) const;
 
   std::vector<MarkerBody> bodies_;
   CameraModel camera_;
