@@ -72,8 +72,10 @@ Run addLearnCommand(CLI::App& app) {
     learn::PrimitiveSet out;
     out.demos_dir = a->demos;
     out.synthetic = set.meta.synthetic;
-    for (const auto& t : set.trials)
-      out.trials.push_back({t.file, learn::sha256OfFile((std::filesystem::path(a->demos) / t.file).string())});
+    for (const auto& t : set.trials) {
+      const std::string name = std::filesystem::path(t.file).filename().string();
+      out.trials.push_back({name, learn::sha256OfFile((std::filesystem::path(a->demos) / name).string())});
+    }
     out.excluded = read.warnings;
     out.seed = a->seed;
     out.options = learn::optionValues(lo);
