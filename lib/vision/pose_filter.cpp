@@ -64,6 +64,17 @@ void symmetrise(Eigen::Matrix<double, 12, 12>& P) { P = 0.5 * (P + P.transpose()
 
 }  // namespace
 
+Eigen::Matrix<double, 6, 6> filterMeasurementCovariance(const geom::Pose& T_c_b,
+                                                        const Eigen::Matrix<double, 6, 6>& cov_omega_v) {
+  // [dp; dtheta] = J [omega; v] with dp = v - [p]x omega.
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
+  J.block<3, 3>(0, 0) = -geom::hat(T_c_b.translation());
+  J.block<3, 3>(0, 3).setIdentity();
+  J.block<3, 3>(3, 0).setIdentity();
+  const Eigen::Matrix<double, 6, 6> C = J * cov_omega_v * J.transpose();
+  return 0.5 * (C + C.transpose());
+}
+
 PoseKalmanFilter::PoseKalmanFilter(PoseFilterOptions options) : options_(options) {
   const auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   if (!positive(options_.sigma_position) || !positive(options_.sigma_rotation) ||

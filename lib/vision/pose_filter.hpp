@@ -45,8 +45,10 @@ enum class FilterState {
 const char* toString(FilterState s);
 
 struct PoseFilterOptions {
-  double control_rate = 500;         // Hz, the rate at which the control loop predicts
-  double camera_rate = 20;           // Hz, the measurement rate
+  // The two rates, for callers' scheduling (predict() accepts any time, update() any
+  // capture time): the control loop predicts at control_rate, frames come at camera_rate.
+  double control_rate = 500;         // Hz
+  double camera_rate = 20;           // Hz
   double latency = 0.05;             // s, from capture to arrival (update(T, t_received))
   double sigma_position = 0.3e-3;    // m, measurement noise (1 sigma, per axis)
   double sigma_rotation = 0.3 * M_PI / 180;  // rad, measurement noise (1 sigma, per axis)
@@ -90,6 +92,13 @@ struct UpdateResult {
   int consecutive_rejections = 0;
   std::string message;
 };
+
+// A pose covariance given over xi = (omega, v) with the left perturbation
+// T_c_b <- exp(xi) T_c_b on SE(3) (BodyPose::covariance, refinePose's) as the filter's
+// measurement covariance over [position, rotation vector]: dtheta = omega,
+// dp = v + omega x p (first order).
+Eigen::Matrix<double, 6, 6> filterMeasurementCovariance(const geom::Pose& T_c_b,
+                                                        const Eigen::Matrix<double, 6, 6>& cov_omega_v);
 
 class PoseKalmanFilter {
  public:

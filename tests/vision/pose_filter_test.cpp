@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
@@ -290,6 +291,34 @@ TEST(PoseKalmanFilter, StatesFollowTheMeasurementAge) {
   EXPECT_TRUE(filter.predict(t).T_c_b.isApprox(far));
   filter.reset();
   EXPECT_EQ(filter.state(t), FilterState::Uninitialised);
+}
+
+// The conversion of an SE(3) left-perturbation covariance against sampled perturbations.
+TEST(PoseKalmanFilter, MeasurementCovarianceFromAnSe3Covariance) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> n(0, 1);
+  const geom::Pose T = Trajectory{}.at(0.7);
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Random();
+  A.topRows<3>() *= 1e-3;   // rad
+  A.bottomRows<3>() *= 2e-4;  // m
+  const Eigen::Matrix<double, 6, 6> S = A * A.transpose();
+  const Eigen::Matrix<double, 6, 6> L = S.llt().matrixL();
+  Eigen::Matrix<double, 6, 6> empirical = Eigen::Matrix<double, 6, 6>::Zero();
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
+    Eigen::Matrix<double, 6, 1> z;
+    for (int k = 0; k < 6; ++k) z[k] = n(rng);
+    const Eigen::Matrix<double, 6, 1> xi = L * z;  // (omega, v)
+    const geom::Pose Tp = geom::makePose(geom::expSO3(xi.head<3>()), xi.tail<3>()) * T;
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = Tp.translation() - T.translation();
+    d.tail<3>() = geom::logSO3(Tp.rotation() * T.rotation().transpose());
+    empirical += d * d.transpose() / N;
+  }
+  const Eigen::Matrix<double, 6, 6> C = filterMeasurementCovariance(T, S);
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c)
+      EXPECT_NEAR(C(r, c), empirical(r, c), 0.05 * std::sqrt(C(r, r) * C(c, c))) << r << " " << c;
 }
 
 TEST(PoseKalmanFilter, InvalidOptionsAndMeasurementsThrow) {
