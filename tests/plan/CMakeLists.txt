@@ -1,1 +1,1 @@
-stentsew_add_test(plan_test delivery_test.cpp cross_check_test.cpp LIBS stentsew_plan stentsew_cell stentsew_design)
+stentsew_add_test(plan_test delivery_test.cpp cross_check_test.cpp io_test.cpp LIBS stentsew_plan stentsew_cell stentsew_design)
