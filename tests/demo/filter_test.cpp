@@ -64,7 +64,9 @@ TEST(Filtfilt, PassesLowFrequenciesWithZeroPhaseAndAttenuatesHighOnes) {
       const auto [amp, ph] = fitSinusoid(y, hz, rate, 100, 300);
       const double want = std::pow(analyticMagnitude(2, hz, cutoff, rate), 2);  // two passes
       EXPECT_NEAR(amp, want, 1e-3 + 1e-3 * want) << hz << " Hz";
-      if (want > 0.05) EXPECT_NEAR(std::remainder(ph - phase, 2 * M_PI), 0, 1e-3) << hz << " Hz: phase lag";
+      if (want > 0.05) {
+        EXPECT_NEAR(std::remainder(ph - phase, 2 * M_PI), 0, 1e-3) << hz << " Hz: phase lag";
+      }
     }
   }
 }
@@ -92,7 +94,7 @@ TEST(LowPassPoses, OrientationThroughThePiWrapStaysUnitAndSmooth) {
   // pi (twice here), so the filter only works on the unwrapped tangent path.
   std::vector<double> angles;
   for (int i = 0; i < 160; ++i) angles.push_back(-1.0 + 8.2 * i / 159);
-  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, -2, 0.5)}) {
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, -2, 0.5)}) {
     const auto raw = rotationsAbout(axis, angles);
     const auto out = lowPassPoses(raw, 20, {});
     for (std::size_t i = 0; i < out.size(); ++i) {
@@ -123,7 +125,9 @@ TEST(LowPassPoses, AFullTurnAndMoreWithNoise) {
     ASSERT_TRUE(testing::isRotation(out[i].linear(), 1e-9));
     e_raw += std::pow(geom::rotationAngle(noisy[i].linear().transpose() * truth[i].linear()), 2);
     e_out += std::pow(geom::rotationAngle(out[i].linear().transpose() * truth[i].linear()), 2);
-    if (i > 0) EXPECT_LT(geom::rotationAngle(out[i - 1].linear().transpose() * out[i].linear()), 0.06) << i;
+    if (i > 0) {
+      EXPECT_LT(geom::rotationAngle(out[i - 1].linear().transpose() * out[i].linear()), 0.06) << i;
+    }
   }
   EXPECT_LT(e_out, 0.3 * e_raw);
 }

@@ -56,7 +56,9 @@ TEST(Segmentation, FindsTheFourEventsAndTableStatuses) {
       const Segment& s = r.segments[k];
       EXPECT_EQ(s.primitive, k + 1);
       EXPECT_NEAR(tr.t[s.begin], starts[k], 1 / rate + 1e-9);
-      if (s.begin > 0) EXPECT_LT(tr.t[s.begin - 1], starts[k]);
+      if (s.begin > 0) {
+        EXPECT_LT(tr.t[s.begin - 1], starts[k]);
+      }
       const PrimitiveStatus st = tableStatus(k + 1);
       for (std::size_t i = s.begin; i < s.end; ++i) {
         EXPECT_EQ(tr.jaw_A[i], st.jaw_A);

@@ -114,8 +114,9 @@ TEST(Synthesiser, HeldToolsMoveRigidlyWithTheNeedle) {
     for (const auto& s : seg.segments)
       for (std::size_t i = s.begin; i < s.end; ++i) {
         // A holds the needle with the same grip in P1, P2 and P5.
-        if (s.primitive == 1 || s.primitive == 2 || s.primitive == 5)
+        if (s.primitive == 1 || s.primitive == 2 || s.primitive == 5) {
           EXPECT_TRUE(testing::posesNear(tr.T_c_dA[i].inverse() * tr.T_c_n[i], T_dA_n, 1e-9, 1e-9));
+        }
         // Continuity: no jumps between samples (20 Hz).
         if (i > 0) {
           EXPECT_LT((tr.T_c_n[i].translation() - tr.T_c_n[i - 1].translation()).norm(), 0.003);
