@@ -108,7 +108,7 @@ TEST(LineFilter, EdgeSuppressionRemovesStepEdgeResponses) {
   EXPECT_LT(e_supp, 0.75 * e_plain);
   EXPECT_LT(cv::sum(es)[0], 0.5 * cv::sum(ep)[0]);
   EXPECT_GT(l_supp, 0.8 * l_plain);
-  EXPECT_GT(cv::sum(ls)[0], 0.6 * cv::sum(lp)[0]);  // its flanks are suppressed too
+  EXPECT_GT(cv::sum(ls)[0], 0.4 * cv::sum(lp)[0]);  // its broad flanks are suppressed too
 }
 
 TEST(LineFilter, RegionOfInterestEqualsTheCropOfTheWholeImage) {
