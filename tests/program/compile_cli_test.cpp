@@ -2,6 +2,7 @@
 // demonstrations synthesised at the sewing pose and primitives written with learn's writer.
 #include <gtest/gtest.h>
 
+#include "learn/io.hpp"
 #include "program/io.hpp"
 #include "program_fixtures.hpp"
 #include "support/run_cli.hpp"
@@ -62,6 +63,25 @@ TEST(CompileCli, WritesAProgramThatReadsBackAndSummarises) {
   const std::string again = f.dir + "/A2.program.yaml";
   ASSERT_EQ(runCli(args(f, again, "--retries 4 --on-failure abort --joint-margin 3 --quiet"), f.dir).code, 0);
   EXPECT_EQ(testing::slurp(again), testing::slurp(out));
+}
+
+// The primitives `stentsew learn` makes from the shipped demos/ compile for design A.
+TEST(CompileCli, CompilesThePrimitivesLearnedFromTheShippedDemonstrations) {
+  const CliFixture& f = cliFixture();
+  const std::string prims = f.dir + "/learned.yaml", out = f.dir + "/learned.program.yaml";
+  auto r = runCli("learn '" + std::string(STENTSEW_SOURCE_DIR) + "/demos' -o '" + prims + "' --quiet", f.dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runCli("compile '" + f.plan + "' '" + prims + "' -o '" + out + "' --cell '" + f.cell + "'", f.dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Program p = readProgram(out);
+  const learn::PrimitiveSet set = learn::readPrimitives(prims);
+  for (int i = 0; i < 5; ++i) {
+    // The program's time axis is the learned one, scaled by R; the poses are the GMR means.
+    ASSERT_EQ(p.cycle[i].size(), set.primitives[i].t.size());
+    EXPECT_NEAR(p.cycle[i].duration, set.primitives[i].duration_scaled, 1e-6);
+    EXPECT_LT(geom::poseError(p.cycle[i].T_frame_tool.back(), set.primitives[i].mean.back()).translation, 1e-9);
+  }
+  EXPECT_LT(p.demo_slot_position_error, 1e-3);
 }
 
 TEST(CompileCli, RefusesUnreachableAndMismatchedInputsWithoutOutput) {
