@@ -6,6 +6,7 @@
 
 #include "geom/yaml_io.hpp"
 #include "robot/io.hpp"
+#include "vision/marker_detector.hpp"
 
 namespace stentsew::cell {
 namespace {
@@ -24,8 +25,8 @@ MarkerSet readMarkers(const YamlView& v, int faces) {
   v.allowKeys({"dictionary", "ids", "size"});
   MarkerSet m;
   m.dictionary = v["dictionary"].asString();
-  if (m.dictionary.rfind("DICT_", 0) != 0)
-    v["dictionary"].fail("expected an ArUco dictionary name such as DICT_4X4_50");
+  if (vision::arucoDictionaryId(m.dictionary) < 0)
+    v["dictionary"].fail("unknown ArUco dictionary '" + m.dictionary + "' (expected e.g. DICT_4X4_50)");
   const YamlView ids = v["ids"];
   if (static_cast<int>(ids.size()) != faces)
     ids.fail("expected one marker id per face (" + std::to_string(faces) + "), found " +

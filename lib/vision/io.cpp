@@ -1,5 +1,6 @@
 #include "vision/io.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -208,6 +209,9 @@ StereoCamera readStereoOrMono(const std::string& file) {
 
 cv::Mat readImage(const std::string& file, const CameraModel& camera) {
   cv::Mat img;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec) || !std::ifstream(file).good())
+    throw InputError(file, "", "cannot read image (missing, empty or not an image)");
   try {
     img = cv::imread(file, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
