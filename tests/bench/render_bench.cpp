@@ -27,6 +27,7 @@ sim::Scene cellScene() {
 void BM_RenderFrame(benchmark::State& state) {
   const sim::Scene scene = cellScene();
   const sim::Renderer renderer(test::cellStereoCamera().left);
+  renderer.render(scene, geom::Pose::Identity(), 0);  // builds the cached background
   std::uint64_t seed = 0;
   for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
 }
@@ -34,6 +35,7 @@ void BM_RenderFrame(benchmark::State& state) {
 void BM_RenderStereoPair(benchmark::State& state) {
   const sim::Scene scene = cellScene();
   const sim::StereoRenderer renderer(test::cellStereoCamera());
+  renderer.render(scene, geom::Pose::Identity(), 0);
   std::uint64_t seed = 0;
   for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
 }
