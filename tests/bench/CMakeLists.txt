@@ -28,3 +28,4 @@ stentsew_add_bench(bench_sim sim_bench.cpp LIBS stentsew_sim stentsew_design ste
 stentsew_add_bench(bench_vision vision_bench.cpp LIBS stentsew_sim stentsew_vision stentsew_cell)
 stentsew_add_bench(bench_render render_bench.cpp LIBS stentsew_sim ${OpenCV_LIBS})
 stentsew_add_bench(bench_needle needle_bench.cpp LIBS stentsew_sim stentsew_vision ${OpenCV_LIBS})
+stentsew_add_bench(bench_compile compile_bench.cpp LIBS stentsew_program stentsew_demo stentsew_design GTest::gtest)
