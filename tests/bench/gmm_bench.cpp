@@ -61,7 +61,13 @@ void BM_CrossValidation(benchmark::State& state) {
   }
   state.counters["best_k"] = best;
 }
-BENCHMARK(BM_CrossValidation)->Arg(500)->Arg(1000)->Unit(benchmark::kMillisecond);
+// CV runs on worker threads: CPU time is that of the whole process, Time is wall time.
+BENCHMARK(BM_CrossValidation)
+    ->Arg(500)
+    ->Arg(1000)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
