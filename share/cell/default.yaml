@@ -12,14 +12,14 @@ arms:
     limits: ../robots/iiwa7.limits.yaml  # acceleration (rad/s^2) and jerk (rad/s^3) limits
     base_link: iiwa_link_0
     tip_link: iiwa_link_ee             # the media-flange face
-    T_w_base: {p: [0.0, -0.62, 0.0], q: [0.7071067811865476, 0, 0, 0.7071067811865476]}  # facing +y
+    T_w_base: {p: [0.0, -0.75, 0.0], q: [0.7071067811865476, 0, 0, 0.7071067811865476]}  # facing +y, 0.75 m out: with the jaws horizontal at the sewing pose, a closer base folds joint 4 past its limit
     q_home: [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]   # rad, a safe posture clear of the mandrel
   B:                                   # sewing arm with needle driver B
     urdf: ../robots/iiwa7.urdf
     limits: ../robots/iiwa7.limits.yaml
     base_link: iiwa_link_0
     tip_link: iiwa_link_ee
-    T_w_base: {p: [0.0, 0.62, 0.0], q: [0.7071067811865476, 0, 0, -0.7071067811865476]}  # facing -y
+    T_w_base: {p: [0.0, 0.75, 0.0], q: [0.7071067811865476, 0, 0, -0.7071067811865476]}  # facing -y
     q_home: [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]
   C:                                   # holds the mandrel on the force sensor and adaptor
     urdf: ../robots/iiwa14.urdf        # KUKA LBR iiwa 14 R820

@@ -154,11 +154,11 @@ inline std::string replaced(std::string text, const std::string& from, const std
 
 namespace stentsew::testing {
 
-// The default cell with the sewing arms' bases `y` from the centre (the default is 0.62 m).
+// The default cell with the sewing arms' bases `y` from the centre (the default is 0.75 m).
 inline std::string sewingArmsAt(double y) {
   std::string s = defaultCellText();
-  s = replaced(s, "T_w_base: {p: [0.0, -0.62, 0.0]", "T_w_base: {p: [0.0, -" + std::to_string(y) + ", 0.0]");
-  s = replaced(s, "T_w_base: {p: [0.0, 0.62, 0.0]", "T_w_base: {p: [0.0, " + std::to_string(y) + ", 0.0]");
+  s = replaced(s, "T_w_base: {p: [0.0, -0.75, 0.0]", "T_w_base: {p: [0.0, -" + std::to_string(y) + ", 0.0]");
+  s = replaced(s, "T_w_base: {p: [0.0, 0.75, 0.0]", "T_w_base: {p: [0.0, " + std::to_string(y) + ", 0.0]");
   return s;
 }
 
@@ -166,10 +166,10 @@ inline std::string sewingArmsAt(double y) {
 
 namespace stentsew::testing {
 
-// Design A, with demonstrations at the sewing pose, on the default cell with the sewing
-// arms 0.75 m from the centre (at the default 0.62 m their wrists come too close to their
-// shoulders for the synthesised demonstrations' horizontal jaws: joint 4 would have to
-// fold beyond its 120 degrees). Built once.
+// Design A, with demonstrations at the sewing pose, on the default cell (sewing arms 0.75 m
+// from the centre; at 0.62 m their wrists come too close to their shoulders for the
+// synthesised demonstrations' horizontal jaws: joint 4 would fold beyond its 120 degrees).
+// Built once.
 constexpr double kArmDistance = 0.75;
 
 struct DesignAFixture {
