@@ -152,7 +152,9 @@ TEST_F(DetectCli, MonoColourWithOpenCvCalibration) {
   for (const auto& b : g["bodies"])
     if (b["name"].as<std::string>() == "mandrel_adaptor") {
       mandrel = b["found"].as<bool>();
-      if (mandrel) EXPECT_LT(geom::poseError(readPose(b["T_c_body"]), T_c_mandrel_).translation, 0.5e-3);
+      if (mandrel) {
+        EXPECT_LT(geom::poseError(readPose(b["T_c_body"]), T_c_mandrel_).translation, 0.5e-3);
+      }
     }
   EXPECT_TRUE(mandrel);
 }
