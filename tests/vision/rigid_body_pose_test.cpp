@@ -146,7 +146,9 @@ TEST(RigidBodyPose, SingleAmbiguousMarker) {
 
 TEST(RigidBodyPose, NothingSeen) {
   const MarkerBody body = cell::markerBody(test::defaultCell().mandrel_adaptor, "mandrel_adaptor");
-  const BodyPose p = estimateBodyPose(body, {MarkerObservation{33, {}}}, test::defaultStereo().left);
+  MarkerObservation foreign{33, {}};
+  for (auto& c : foreign.corners) c = Eigen::Vector2d(100, 100);
+  const BodyPose p = estimateBodyPose(body, {foreign}, test::defaultStereo().left);
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.message.find("no marker of mandrel_adaptor"), std::string::npos);
 }
