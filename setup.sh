@@ -48,6 +48,11 @@ case "${1:-build}" in
       --truth build/demo/A.truth.yaml
     ;;
   test) ctest --test-dir build --output-on-failure -j"$jobs" ;;
-  bench) bash tests/bench/run.sh ;;
+  bench)
+    dpkg-query -W -f='${Status}' python3-sklearn 2>/dev/null | grep -q "install ok installed" || {
+      sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+      DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends python3-sklearn
+    }
+    bash tests/bench/run.sh ;;
   *) echo "usage: bash setup.sh [build|demo|test|bench]" >&2; exit 2 ;;
 esac

@@ -5,8 +5,13 @@ set -euo pipefail
 build=${1:-build}
 here=$(cd "$(dirname "$0")" && pwd)
 args=(--benchmark_repetitions=5 --benchmark_report_aggregates_only=true)
-"$build/tests/bench/bench_plan" "${args[@]}"
-"$build/tests/bench/bench_ik" "${args[@]}"
+for b in bench_plan bench_ik bench_gmm bench_demo bench_vision bench_tracking bench_needle \
+         bench_render bench_sim bench_compile; do
+  [ -x "$build/tests/bench/$b" ] && "$build/tests/bench/$b" "${args[@]}"
+done
+bash "$here/learn_bench.sh" "$build"
+# EM against scikit-learn (Debian python3-sklearn; setup.sh bench installs it).
+/usr/bin/python3 "$here/gmm_sklearn.py" "$build" --reps 7
 if command -v hyperfine >/dev/null; then
   tmp=$(mktemp -d)
   "$build/stentsew" -q design "$here/../../designs/S20.yaml" -o "$tmp/S20.stl"
