@@ -171,14 +171,7 @@ void checkTrial(const Trial& trial, const SegmentationOptions& options) {
 }
 
 DemoMeta parseMetaYaml(const std::string& text, const std::string& file) {
-  YAML::Node node;
-  try {
-    node = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
-  }
-  if (!node.IsDefined() || node.IsNull()) throw InputError(file, "", "file is empty");
-  if (!node.IsMap()) throw InputError(file, "", "expected a YAML map at the top level");
+  const YAML::Node node = geom::parseYamlText(text, file);
   const geom::YamlView y(node, file);
   y.requireHeader("demos", 1);
   y.allowKeys({"rate", "camera", "T_m_s0", "needle", "synthetic", "generator"});

@@ -197,13 +197,7 @@ DesignSpec readDesignSpec(const std::string& path) {
 }
 
 DesignSpec parseDesignSpec(const std::string& yaml_text, const std::string& file) {
-  YAML::Node n;
-  try {
-    n = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
-  }
-  if (!n.IsMap()) throw InputError(file, "", "expected a YAML map at the top level");
+  const YAML::Node n = geom::parseYamlText(yaml_text, file);
   return parseRoot(n, file);
 }
 

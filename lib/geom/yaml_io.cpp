@@ -13,14 +13,19 @@ YAML::Node loadYamlFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path, "", "cannot read file");
+  return parseYamlText(ss.str(), path);
+}
+
+YAML::Node parseYamlText(const std::string& text, const std::string& file) {
+  YAML::Node n;
   try {
-    YAML::Node n = YAML::Load(ss.str());
-    if (!n.IsDefined() || n.IsNull()) throw InputError(path, "", "file is empty");
-    if (!n.IsMap()) throw InputError(path, "", "expected a YAML map at the top level");
-    return n;
+    n = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(path, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
+    throw InputError(file, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
   }
+  if (!n.IsDefined() || n.IsNull()) throw InputError(file, "", "file is empty");
+  if (!n.IsMap()) throw InputError(file, "", "expected a YAML map at the top level");
+  return n;
 }
 
 std::string YamlView::where() const {

@@ -16,6 +16,8 @@ namespace stentsew::geom {
 // Loads a YAML file; a missing/unreadable file or a syntax error is an InputError
 // carrying the line.
 YAML::Node loadYamlFile(const std::string& path);
+// The same checks on text already in memory; `file` names it in errors.
+YAML::Node parseYamlText(const std::string& text, const std::string& file);
 
 // A node together with where it came from, for error messages.
 class YamlView {

@@ -458,13 +458,7 @@ PlanFile readPlanView(const YamlView& top) {
 PlanFile readPlan(const std::string& path) { return readPlanView(YamlView(geom::loadYamlFile(path), path)); }
 
 PlanFile parsePlan(const std::string& yaml_text, const std::string& name) {
-  YAML::Node n;
-  try {
-    n = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(name, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
-  }
-  if (!n.IsMap()) throw InputError(name, "", "expected a YAML map at the top level");
+  const YAML::Node n = geom::parseYamlText(yaml_text, name);
   return readPlanView(YamlView(n, name));
 }
 

@@ -540,14 +540,7 @@ std::string programToYaml(const Program& p) {
 Program readProgram(const std::string& path) { return readProgramView(YamlView(geom::loadYamlFile(path), path)); }
 
 Program parseProgram(const std::string& yaml_text, const std::string& name) {
-  YAML::Node n;
-  try {
-    n = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(name, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
-  }
-  if (!n.IsDefined() || n.IsNull()) throw InputError(name, "", "file is empty");
-  if (!n.IsMap()) throw InputError(name, "", "expected a YAML map at the top level");
+  const YAML::Node n = geom::parseYamlText(yaml_text, name);
   return readProgramView(YamlView(n, name));
 }
 

@@ -62,12 +62,7 @@ SimNoise readSimNoise(const std::string& path) {
 }
 
 SimNoise parseSimNoise(const std::string& yaml_text, const std::string& file) {
-  YAML::Node node;
-  try {
-    node = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, "line " + std::to_string(e.mark.line + 1), e.msg);
-  }
+  const YAML::Node node = geom::parseYamlText(yaml_text, file);
   return readNoise(YamlView(node, file));
 }
 

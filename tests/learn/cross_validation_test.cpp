@@ -43,9 +43,10 @@ TEST(CrossValidation, PicksTheTrueComponentCount) {
     }
     // Too few components is far worse than the truth (a merged pair of separated
     // components costs O(1) nats per sample).
-    if (c.true_k > 2)
+    if (c.true_k > 2) {
       EXPECT_LT(r.held_out_log_likelihood[static_cast<std::size_t>(c.true_k - 3)],
                 r.held_out_log_likelihood[static_cast<std::size_t>(c.true_k - 2)] - 0.1);
+    }
     ASSERT_EQ(r.fit.gmm.components(), c.true_k);
     EXPECT_TRUE(testing::isValidGmm(r.fit.gmm));
     // No fitted model scores held-out data much better than the true model scores the data.

@@ -155,6 +155,10 @@ TEST_F(NeedleTest, ReleaseByTheOnlyHolderDropsTheNeedle) {
 // (parallel to A's) cross the wire near the tip; the needle follows the newest grip and
 // opening A leaves it with B, which carries it away.
 TEST_F(NeedleTest, HandoverPassesTheNeedle) {
+  // The sewing arms 0.62 m from the centre (the default is 0.75 m), so that B reaches the
+  // needle A holds in its home posture.
+  cell.arms[0].T_w_base.translation().y() = -0.62;
+  cell.arms[1].T_w_base.translation().y() = 0.62;
   SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 4);
   const geom::Pose T_w_n = probe.world->T_w_n();
   vision::NeedleModel atB = needle;

@@ -102,8 +102,11 @@ TEST_F(DetectCli, StereoPairAgainstTruth) {
     for (int k = 0; k < 4; ++k) EXPECT_LT((Eigen::Vector2d(c[k][0], c[k][1]) - t->corners[k]).norm(), 0.3);
     EXPECT_LT(geom::poseError(readPose(m["T_c_marker"]), t->T_c_marker).translation, 2e-3);
   }
-  for (const auto& t : frames_.left.markers)
-    if (t.fullyVisible() && test::viewAngle(t.T_c_marker) < 60 * M_PI / 180) EXPECT_TRUE(reported.count(t.id)) << t.id;
+  for (const auto& t : frames_.left.markers) {
+    if (t.fullyVisible() && test::viewAngle(t.T_c_marker) < 60 * M_PI / 180) {
+      EXPECT_TRUE(reported.count(t.id)) << t.id;
+    }
+  }
   // Bodies: the mandrel adaptor and driver A found where they are; driver B absent.
   std::map<std::string, YAML::Node> bodies;
   for (const auto& b : y["bodies"]) bodies[b["name"].as<std::string>()] = YAML::Node(b);
