@@ -2,7 +2,7 @@
 # stentsew set-up: installs the Debian 12 packages the build needs (idempotent; apt-get
 # as root, or through sudo), builds in ./build (Release), then runs what was asked:
 #   bash setup.sh          install + build
-#   bash setup.sh demo     ... then the main job: design A -> mesh -> plan (slot table)
+#   bash setup.sh demo     ... then the main job: design A -> mesh -> plan -> learn -> compile
 #   bash setup.sh test     ... then every unit and end-to-end test (ctest)
 #   bash setup.sh bench    ... then the benchmarks in tests/bench
 set -euo pipefail
@@ -46,6 +46,8 @@ case "${1:-build}" in
     ./build/stentsew design designs/A.yaml -o build/demo/A.stl
     ./build/stentsew plan build/demo/A.stl -o build/demo/A.plan.yaml --svg build/demo/A.svg \
       --truth build/demo/A.truth.yaml
+    ./build/stentsew learn demos -o build/demo/primitives.yaml --plots build/demo/plots
+    ./build/stentsew compile build/demo/A.plan.yaml build/demo/primitives.yaml -o build/demo/A.program.yaml
     ;;
   test) ctest --test-dir build --output-on-failure -j"$jobs" ;;
   bench)
