@@ -43,18 +43,29 @@ void Gmm::validate() const {
   if (std::abs(sum - 1.0) > 1e-9) fail(fmt::format("priors sum to {:.12g}, not 1", sum));
 }
 
-Eigen::VectorXd Gmm::logDensities(const Eigen::MatrixXd& X) const {
-  validate();
-  if (X.cols() != dim())
+namespace {
+
+// Validates the model and the samples' dimension, then evaluates the E step: the
+// responsibilities (normalised in place) and each sample's log density.
+void eStep(const Gmm& gmm, const Eigen::MatrixXd& X, Eigen::MatrixXd& responsibilities,
+           Eigen::VectorXd& log_density) {
+  gmm.validate();
+  if (X.cols() != gmm.dim())
     throw std::invalid_argument(
-        fmt::format("GMM: samples have {} dimensions, the model {}", X.cols(), dim()));
+        fmt::format("GMM: samples have {} dimensions, the model {}", X.cols(), gmm.dim()));
   detail::GaussianBatch batch;
-  batch.set(*this);
-  Eigen::MatrixXd log_weighted;
-  Eigen::VectorXd log_norm;
-  batch.weightedLogDensities(X, log_weighted);
-  batch.normalise(log_weighted, log_norm);
-  return log_norm;
+  batch.set(gmm);
+  batch.weightedLogDensities(X, responsibilities);
+  batch.normalise(responsibilities, log_density);
+}
+
+}  // namespace
+
+Eigen::VectorXd Gmm::logDensities(const Eigen::MatrixXd& X) const {
+  Eigen::MatrixXd responsibilities;
+  Eigen::VectorXd log_density;
+  eStep(*this, X, responsibilities, log_density);
+  return log_density;
 }
 
 double Gmm::logDensity(const Eigen::VectorXd& x) const {
@@ -67,17 +78,10 @@ double Gmm::meanLogLikelihood(const Eigen::MatrixXd& X) const {
 }
 
 Eigen::MatrixXd Gmm::responsibilities(const Eigen::MatrixXd& X) const {
-  validate();
-  if (X.cols() != dim())
-    throw std::invalid_argument(
-        fmt::format("GMM: samples have {} dimensions, the model {}", X.cols(), dim()));
-  detail::GaussianBatch batch;
-  batch.set(*this);
-  Eigen::MatrixXd log_weighted;
-  Eigen::VectorXd log_norm;
-  batch.weightedLogDensities(X, log_weighted);
-  batch.normalise(log_weighted, log_norm);
-  return log_weighted;
+  Eigen::MatrixXd responsibilities;
+  Eigen::VectorXd log_density;
+  eStep(*this, X, responsibilities, log_density);
+  return responsibilities;
 }
 
 }  // namespace stentsew::learn
