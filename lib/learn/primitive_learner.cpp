@@ -14,6 +14,7 @@ namespace {
 
 constexpr int kDims = 7;  // [t, x, y, z, rx, ry, rz]
 constexpr double kDeg = 180 / M_PI;
+constexpr double kReflection = 0.1;  // boundary reflection width, fraction of the duration
 
 // Linear interpolation of (x, y) at xq; x increasing, clamped at the ends.
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
@@ -75,6 +76,42 @@ Gmm timeSlicedInit(const Eigen::MatrixXd& Z, int K) {
   return g;
 }
 
+// The common time axis of an alignment: reference sample j is at the mean over all trials
+// (the reference included) of the normalised time u_a(j) in [0, 1] that trial a spends at
+// it (the mean of u over the samples DTW matches to j; u_a(0) = 0 and u_a(m - 1) = 1, the
+// segment boundaries), times the mean duration. The reference's own u(j) is strictly
+// increasing, so the axis is. Unlike the reference's time stamps (one trial's own time
+// warp), this is the mean timing of the demonstrations.
+std::vector<double> meanTimeAxis(const std::vector<demo::PrimitiveSamples>& trials, const demo::Alignment& al,
+                                 const demo::DtwOptions& options) {
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();  // as demo::alignTrials
+  for (const auto& tr : trials)
+    for (const auto& T : tr.T_ref_x) sum += T.linear();
+  const Eigen::Matrix3d R_dtw = geom::orthonormalize(sum);
+  const auto ref = static_cast<std::size_t>(al.reference);
+  const Eigen::MatrixXd F_ref = demo::dtwFeatures(trials[ref], R_dtw, options);
+  const std::size_t m = trials[ref].size();
+  std::vector<double> u_mean(m, 0.0), u_sum(m), count(m);
+  for (std::size_t a = 0; a < trials.size(); ++a) {
+    const auto& t = trials[a].t;
+    const double T = t.back() - t.front();
+    std::fill(u_sum.begin(), u_sum.end(), 0.0);
+    std::fill(count.begin(), count.end(), 0.0);
+    if (a == ref) {
+      for (std::size_t j = 0; j < m; ++j) u_sum[j] = (t[j] - t.front()) / T, count[j] = 1;
+    } else {
+      const demo::DtwPath path = demo::dtw(demo::dtwFeatures(trials[a], R_dtw, options), F_ref, options);
+      for (const auto& [i, j] : path.path) u_sum[j] += (t[i] - t.front()) / T, count[j] += 1;
+    }
+    for (std::size_t j = 1; j + 1 < m; ++j) u_mean[j] += u_sum[j] / count[j] / static_cast<double>(trials.size());
+  }
+  u_mean.back() = 1;
+  std::vector<double> axis(m);
+  for (std::size_t j = 0; j < m; ++j) axis[j] = u_mean[j] * al.mean_duration;
+  axis.back() = al.mean_duration;
+  return axis;
+}
+
 }  // namespace
 
 Eigen::Matrix3d karcherMean(const std::vector<Eigen::Matrix3d>& rotations) {
@@ -132,9 +169,10 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
   P.trials = static_cast<int>(trials.size());
 
   // 1. DTW onto the medoid, common time axis [0, mean duration].
-  const demo::Alignment al = demo::alignTrials(trials, options.dtw);
+  demo::Alignment al = demo::alignTrials(trials, options.dtw);
+  const std::vector<double> t_common = meanTimeAxis(trials, al, options.dtw);
+  for (auto& a : al.aligned) a.t = t_common;
   const auto& aligned = al.aligned;
-  const std::vector<double>& t_common = aligned.front().t;
   const std::size_t n = t_common.size();
   P.duration_demo = t_common.back();
 
@@ -164,6 +202,29 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
     fit.notes.push_back(fmt::format("P{}: orientations reach {:.0f} deg from the mean orientation (the rotation-vector "
                                     "chart is singular at 180 deg)", index, r_max * kDeg));
 
+  // Boundary reflection: every trial's samples within kReflection D of an end, point-reflected
+  // about that trial's end sample ((t, x) -> (2 t_e - t, 2 x_e - x), t_e = 0 or D), join the
+  // data. A component covering an end then sees data symmetric about the end point, so its
+  // regression passes through it: without this, the last component's regression line over
+  // a decelerating end (the needle stopping at the end of the piercing) overshoots the end
+  // by about 1/6 of its change over the component (on the demonstrations: degrees).
+  // GMR is evaluated only on [0, D].
+  {
+    const double w = kReflection * P.duration_demo;
+    std::vector<Eigen::Index> before, after;  // rows of X to reflect about the start / the end
+    for (std::size_t i = 0; i < aligned.size(); ++i)
+      for (std::size_t j = 1; j + 1 < n; ++j) {
+        if (t_common[j] < w) before.push_back(static_cast<Eigen::Index>(i * n + j));
+        if (t_common[j] > P.duration_demo - w) after.push_back(static_cast<Eigen::Index>(i * n + j));
+      }
+    const Eigen::Index n0 = X.rows();
+    X.conservativeResize(n0 + static_cast<Eigen::Index>(before.size() + after.size()), Eigen::NoChange);
+    Eigen::Index r = n0;
+    for (Eigen::Index row : before) X.row(r++) = 2 * X.row(row - row % static_cast<Eigen::Index>(n)) - X.row(row);
+    for (Eigen::Index row : after)
+      X.row(r++) = 2 * X.row(row - row % static_cast<Eigen::Index>(n) + static_cast<Eigen::Index>(n) - 1) - X.row(row);
+  }
+
   // 3. Standardise.
   const Eigen::RowVectorXd centre = X.colwise().mean();
   Eigen::VectorXd scale(kDims);
@@ -174,9 +235,9 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
   const Eigen::MatrixXd Z = (X.rowwise() - centre).array().rowwise() / scale.transpose().array();
   const double log_jacobian = scale.array().log().sum();
 
-  // 4. K by cross-validation, refit on all samples.
+  // 4. K by cross-validation; the final fit below.
   CvOptions cv = options.cv;
-  cv.refit = true;
+  cv.refit = false;
   cv.k_max = std::min(cv.k_max, static_cast<int>(Z.rows()) - 1);
   if (cv.k_max < cv.k_min) {
     fit.message = fmt::format("primitive {}: {} samples are too few for K >= {}", index, Z.rows(), cv.k_min);
@@ -191,18 +252,26 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
     P.cv_ks.push_back(cvr.ks[i]);
     P.cv_log_likelihood.push_back(cvr.held_out_log_likelihood[i] - log_jacobian);
   }
-  if (cvr.best_k == 0 || cvr.fit.gmm.components() == 0) {
+  if (cvr.best_k == 0) {
     fit.message = fmt::format("primitive {}: no GMM could be fitted ({})", index, cvr.message);
     return fit;
   }
-  // The final fit: EM from k-means++ (the CV refit) and from time slices; the higher
-  // likelihood wins.
-  EmResult best = cvr.fit;
+  // The final fit: EM from time slices (Calinon 2007), with the cross-validated K; from
+  // k-means++ only if that fails. Not the higher likelihood of the two: far from the fabric
+  // the trials are separate tubes (offsets >> noise), and k-means++ fits put several
+  // components on the tubes at the same time (a likelihood gain that GMR averages away),
+  // leaving one component to span the whole piercing, whose straight regression then misses
+  // the decelerating needle by degrees. Time slices keep the components spread along t.
+  EmResult best;
+  bool have_sliced = false;
   if (static_cast<Eigen::Index>(cvr.best_k) * 2 <= Z.rows()) {
-    const EmResult sliced = fitGmm(Z, timeSlicedInit(Z, cvr.best_k), cv.em);
-    if (sliced.ok() && sliced.gmm.components() == cvr.best_k &&
-        (!best.ok() || sliced.mean_log_likelihood > best.mean_log_likelihood))
-      best = sliced;
+    best = fitGmm(Z, timeSlicedInit(Z, cvr.best_k), cv.em);
+    have_sliced = best.ok() && best.gmm.components() == cvr.best_k;
+  }
+  if (!have_sliced) best = fitGmm(Z, cvr.best_k, cv.em);
+  if (best.gmm.components() == 0) {
+    fit.message = fmt::format("primitive {}: no GMM could be fitted ({}; {})", index, cvr.message, best.message);
+    return fit;
   }
   P.K = best.gmm.components();
   P.gmm = best.gmm;

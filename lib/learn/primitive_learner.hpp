@@ -6,16 +6,23 @@
 // Per trial: zero-phase low-pass filter (demo::lowPass), segmentation by the jaw events
 // (demo::segmentTrial), each primitive in its reference frame (demo::expressInReferenceFrame).
 // Per primitive:
-//  1. DTW of all trials onto the medoid trial, on the common time axis [0, mean duration]
-//     (demo::alignTrials).
+//  1. DTW of all trials onto the medoid trial (demo::alignTrials); the common time axis is
+//     the trials' mean timing: each reference sample at the mean over the trials of the
+//     normalised time (in [0, 1]) DTW matches to it, times the mean duration (not the
+//     medoid's own time stamps, which carry that one trial's time warp).
 //  2. R_mean: the Karcher (geodesic L2) mean of every aligned orientation; the data point
-//     of a sample is [t, p, log(R_mean^T R)] (s, m, rad): never Euler angles.
+//     of a sample is [t, p, log(R_mean^T R)] (s, m, rad): never Euler angles. Boundary
+//     reflection: each trial's samples within 0.1 T of either end are added point-reflected
+//     about that trial's end sample, so that the components at the ends regress through the
+//     end poses (no overshoot of a decelerating end); the model's data then spans
+//     [-0.1 T, 1.1 T], and GMR is evaluated on [0, T] only.
 //  3. Feature scaling: each column is standardised (z = (x - mean) / std) for k-means++ and
 //     EM, and the fitted model is mapped back exactly (mu = mean + S mu_z,
 //     Sigma = S Sigma_z S, S = diag(std)); held-out log-likelihoods are converted likewise
 //     (log p(x) = log p_z(z) - sum log std), so the file is in SI units.
-//  4. K by k-fold cross-validation over [k_min, k_max] (selectComponentCount), EM refit on
-//     all samples with the chosen K.
+//  4. K by k-fold cross-validation over [k_min, k_max] (selectComponentCount); the final
+//     EM on all samples with that K from the time-sliced initialisation (K consecutive time
+//     slices; Calinon 2007), the k-means++ refit only if that one degenerates.
 //  5. GMR (eqs. 3-6) at N + 1 equally spaced steps t_k = k T / N over the mean duration T,
 //     N = ceil(T * control_rate) (so steps are at most 1 / control_rate apart): mean pose
 //     (p, R_mean exp(r)) and the 6x6 covariance of [p, r].

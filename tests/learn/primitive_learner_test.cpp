@@ -8,6 +8,8 @@
 #include <Eigen/Cholesky>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "demo/demo_fixtures.hpp"
 #include "demo/io.hpp"
 #include "geom/so3.hpp"
@@ -220,10 +222,11 @@ TEST(LearnPrimitive, GmmIsInTheFileUnitsAndItsRegressionMatchesTheTrajectory) {
   const PrimitiveFit f = learnPrimitive(3, g.trials, o);
   ASSERT_TRUE(f.ok) << f.message;
   const Primitive& p = f.primitive;
-  // Component time means lie inside the primitive; positions inside the data's range.
+  // Component time means lie inside the data's time support: the primitive plus the boundary
+  // reflection (0.1 of the duration at each end); positions inside the data's range.
   for (int k = 0; k < p.K; ++k) {
-    EXPECT_GE(p.gmm.means[k][0], -0.01);
-    EXPECT_LE(p.gmm.means[k][0], p.duration_demo + 0.01);
+    EXPECT_GE(p.gmm.means[k][0], -0.1 * p.duration_demo);
+    EXPECT_LE(p.gmm.means[k][0], 1.1 * p.duration_demo);
     EXPECT_LT(p.gmm.means[k].segment<3>(1).norm(), 0.06);
   }
   // GMR of the written GMM gives the written trajectory.
@@ -259,18 +262,34 @@ TEST(LearnPrimitive, ResultDoesNotDependOnTheUnitsOfTheFrameOrigin) {
   }
 }
 
-// The synthesiser's P1 against the learned P1: over the piercing part (nominal time
-// [t0, t1]) the nominal needle poses are matched to the learned reference; R over the matched
-// part is the largest of the primitive.
+// The synthesiser's P1 against the learned P1 over the piercing part (nominal time
+// [t0, t1] = [0.5 D1, D1], the end included):
+//  - path: every nominal pose matched to the nearest learned pose (blind to timing);
+//  - timed, against the nominal: the learned pose at t against the nominal at the same
+//    normalised time t / D (D the learned, D1 the nominal duration);
+//  - timed, against the data: the learned pose at t against the mean of the aligned
+//    demonstrations at t (what GMR should reproduce, independent of the GMM);
+//  - the final pose against the nominal final pose (an overshoot shows here);
+// and R over the matched part is the largest of the primitive.
+struct TimedError {
+  double rms_position = 0, rms_rotation_deg = 0;
+};
 struct P1Check {
   testing::PathMatch match;
+  TimedError timed_nominal, timed_data;
   double r_piercing_min = INFINITY, r_outside_min = INFINITY, r_max = 0;
   double piercing_begin = 0, piercing_end = 0;  // learned time of the matches
-  geom::PoseError end;  // learned final pose against the nominal final pose (no overshoot)
+  geom::PoseError end;
 };
 
-P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
+Pose atTime(const std::vector<double>& t, const std::vector<Pose>& T, double tq) {
+  const std::size_t j = std::clamp<std::size_t>(std::upper_bound(t.begin(), t.end(), tq) - t.begin(), 1, t.size() - 1);
+  return geom::interpolate(T[j - 1], T[j], std::clamp((tq - t[j - 1]) / (t[j] - t[j - 1]), 0.0, 1.0));
+}
+
+P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1, const std::vector<AlignedDemo>& demos) {
   const demo::PrimitiveSamples& nom = nominal.nominal[0];
+  const double D1 = nom.t.back();
   std::vector<Pose> piercing;
   for (std::size_t j = 0; j < nom.size(); ++j)
     if (nom.t[j] >= nominal.piercing.first && nom.t[j] <= nominal.piercing.second) piercing.push_back(nom.T_ref_x[j]);
@@ -279,6 +298,28 @@ P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
   c.end = geom::poseError(p1.mean.back(), nom.T_ref_x.back());
   c.piercing_begin = *std::min_element(c.match.matched_t.begin(), c.match.matched_t.end());
   c.piercing_end = *std::max_element(c.match.matched_t.begin(), c.match.matched_t.end());
+  // The aligned demonstrations' mean (chart average) on their common time axis.
+  std::vector<Pose> data_mean;
+  for (std::size_t j = 0; j < demos.front().t.size(); ++j) {
+    geom::Vector6d x = geom::Vector6d::Zero();
+    for (const auto& d : demos) x += d.x[j] / static_cast<double>(demos.size());
+    data_mean.push_back(geom::makePose(p1.R_mean * geom::expSO3(x.tail<3>()), x.head<3>()));
+  }
+  double np = 0, nr = 0, dp = 0, dr = 0;
+  int count = 0;
+  for (std::size_t k = 0; k < p1.t.size(); ++k) {
+    const double u = p1.t[k] / p1.duration_demo;
+    if (u < nominal.piercing.first / D1 || u > nominal.piercing.second / D1 + 1e-12) continue;
+    const geom::PoseError en = geom::poseError(p1.mean[k], atTime(nom.t, nom.T_ref_x, u * D1));
+    const geom::PoseError ed = geom::poseError(p1.mean[k], atTime(demos.front().t, data_mean, p1.t[k]));
+    np += en.translation * en.translation;
+    nr += en.rotation * en.rotation;
+    dp += ed.translation * ed.translation;
+    dr += ed.rotation * ed.rotation;
+    ++count;
+  }
+  c.timed_nominal = {std::sqrt(np / count), std::sqrt(nr / count) / kDeg};
+  c.timed_data = {std::sqrt(dp / count), std::sqrt(dr / count) / kDeg};
   for (std::size_t k = 0; k < p1.t.size(); ++k) {
     const double R = p1.speed_ratio[k];
     c.r_max = std::max(c.r_max, R);
@@ -290,18 +331,37 @@ P1Check checkP1(const demo::SynthResult& nominal, const Primitive& p1) {
   return c;
 }
 
-void expectP1Reproduced(const P1Check& c, const Primitive& p1, double nominal_piercing_s, double nominal_p1_s) {
+// `timed_nominal`: whether the demonstrations' mean timing is the nominal one (no per-trial
+// phase warp; only durations scaled), so that the timed comparison with the nominal applies.
+// With warps, the mean of a few trials' warps is not zero, the data's timing differs from the
+// nominal's (degrees mid-piercing), and the timed comparison is made against the data.
+void expectP1Reproduced(const P1Check& c, const Primitive& p1, double nominal_piercing_s, double nominal_p1_s,
+                        bool timed_nominal) {
   EXPECT_LT(c.match.rms_position, 0.0003) << "max " << c.match.max_position;
   EXPECT_LT(c.match.rms_rotation_deg, 1.0) << "max " << c.match.max_rotation_deg;
   // The matches cover a part of the learned P1 proportionate to the piercing's share.
   EXPECT_GT(c.piercing_end - c.piercing_begin, 0.6 * nominal_piercing_s / nominal_p1_s * p1.duration_demo);
-  // Nearest-pose matching would not see a reference running on past the nominal end: the
-  // final position is checked here; the final orientation is only reported (GMR with the
-  // cross-validated K overshoots the needle's deceleration at the end of P1 by degrees:
-  // a known weakness, see README "Learning").
+  EXPECT_LT(c.timed_data.rms_position, 0.0003);
+  EXPECT_LT(c.timed_data.rms_rotation_deg, 1.0);
+  if (timed_nominal) {
+    EXPECT_LT(c.timed_nominal.rms_position, 0.0003);
+    EXPECT_LT(c.timed_nominal.rms_rotation_deg, 1.0);
+  }
+  // The end pose: no overshoot past the demonstrated end (the aligned trials end within
+  // ~0.2 deg of the nominal end).
   EXPECT_LT(c.end.translation, 0.0003);
+  EXPECT_LT(c.end.rotation / kDeg, 1.0);
   EXPECT_EQ(c.r_piercing_min, c.r_max) << "R is largest (slowest) over the piercing";
   EXPECT_LT(c.r_outside_min, c.r_max) << "and smaller somewhere else";
+}
+
+void printP1(const std::string& what, const P1Check& c, const Primitive& p1) {
+  std::printf("%s: P1 K = %d; piercing path RMS %.3f mm, %.3f deg; timed vs nominal %.3f mm, %.3f deg; timed vs "
+              "data %.3f mm, %.3f deg; end %.3f mm, %.3f deg; R piercing %g, elsewhere down to %g\n",
+              what.c_str(), p1.K, 1e3 * c.match.rms_position, c.match.rms_rotation_deg,
+              1e3 * c.timed_nominal.rms_position, c.timed_nominal.rms_rotation_deg, 1e3 * c.timed_data.rms_position,
+              c.timed_data.rms_rotation_deg, 1e3 * c.end.translation, c.end.rotation / kDeg, c.r_piercing_min,
+              c.r_outside_min);
 }
 
 TEST(LearnPrimitives, ShippedDemonstrationsReproduceTheNominalPiercing) {
@@ -317,29 +377,31 @@ TEST(LearnPrimitives, ShippedDemonstrationsReproduceTheNominalPiercing) {
   const demo::SynthResult nominal = demo::synthesiseDemos(defaults, read.set.meta, testing::testMandrelPose());
   const Primitive& p1 = r.primitives[0];
   EXPECT_NEAR(p1.duration_demo, defaults.durations[0], defaults.duration_spread * defaults.durations[0]);
-  const P1Check c = checkP1(nominal, p1);
-  expectP1Reproduced(c, p1, nominal.piercing.second - nominal.piercing.first, defaults.durations[0]);
-  std::printf("shipped demos: P1 piercing RMS %.4f mm (max %.4f), %.3f deg (max %.3f); end %.4f mm, %.3f deg; "
-              "R piercing %g, elsewhere down to %g; learned piercing %.2f-%.2f s of %.2f s\n",
-              1e3 * c.match.rms_position, 1e3 * c.match.max_position, c.match.rms_rotation_deg,
-              c.match.max_rotation_deg, 1e3 * c.end.translation, c.end.rotation / kDeg, c.r_piercing_min,
-              c.r_outside_min, c.piercing_begin, c.piercing_end, p1.duration_demo);
+  const P1Check c = checkP1(nominal, p1, r.demos[0]);
+  // The shipped set's mean timing happens to be close to the nominal one: timed too.
+  expectP1Reproduced(c, p1, nominal.piercing.second - nominal.piercing.first, defaults.durations[0], true);
+  printP1("shipped demos", c, p1);
 }
 
-TEST(LearnPrimitives, FreshSynthesisedSetsWithMoreNoiseReproduceTheNominalPiercing) {
+TEST(LearnPrimitives, FreshSynthesisedSetsReproduceTheNominalPiercing) {
   struct Case {
     unsigned seed;
     int trials;
     double noise_scale;
+    bool warp;
   };
-  for (const Case& k : {Case{7, 5, 1.5}, Case{21, 8, 2.0}}) {
-    SCOPED_TRACE(k.seed);
+  for (const Case& k : {Case{7, 5, 1.0, true}, Case{7, 5, 1.5, true}, Case{21, 8, 2.0, true}, Case{3, 5, 1.5, true},
+                        Case{11, 5, 2.0, true}, Case{7, 5, 1.5, false}, Case{13, 5, 2.0, false}}) {
+    const std::string what = fmt::format("seed {}, {} trials, noise x{:.1f}{}", k.seed, k.trials, k.noise_scale,
+                                         k.warp ? "" : ", no phase warp");
+    SCOPED_TRACE(what);
     demo::SynthOptions o;
     o.seed = k.seed;
     o.trials = k.trials;
     o.position_noise *= k.noise_scale;
     o.rotation_noise *= k.noise_scale;
-    o.far_position *= 1.3;
+    if (k.noise_scale > 1) o.far_position *= 1.3;
+    if (!k.warp) o.time_warp = 0;
     const demo::SynthResult s = testing::synthSet(o);
     LearnOptions lo;
     lo.cv.em.seed = k.seed;
@@ -349,12 +411,9 @@ TEST(LearnPrimitives, FreshSynthesisedSetsWithMoreNoiseReproduceTheNominalPierci
       expectConsistent(p, lo);
       EXPECT_EQ(p.trials, k.trials);
     }
-    const P1Check c = checkP1(s, r.primitives[0]);
-    expectP1Reproduced(c, r.primitives[0], s.piercing.second - s.piercing.first, o.durations[0]);
-    std::printf("seed %u, %d trials, noise x%.1f: P1 piercing RMS %.4f mm, %.3f deg; end %.4f mm, %.3f deg; "
-                "R piercing %g, elsewhere down to %g\n",
-                k.seed, k.trials, k.noise_scale, 1e3 * c.match.rms_position, c.match.rms_rotation_deg,
-                1e3 * c.end.translation, c.end.rotation / kDeg, c.r_piercing_min, c.r_outside_min);
+    const P1Check c = checkP1(s, r.primitives[0], r.demos[0]);
+    expectP1Reproduced(c, r.primitives[0], s.piercing.second - s.piercing.first, o.durations[0], !k.warp);
+    printP1(what, c, r.primitives[0]);
   }
 }
 
