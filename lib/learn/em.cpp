@@ -46,9 +46,8 @@ EmResult runEm(const Eigen::MatrixXd& X, Gmm gmm, const EmOptions& o) {
   const double eps = 10 * std::numeric_limits<double>::epsilon();  // as sklearn, against 0/0
 
   detail::GaussianBatch batch;
-  Eigen::MatrixXd resp(N, K), centred(N, D), means(D, K);
+  Eigen::MatrixXd resp(N, K), means(D, K);
   Eigen::VectorXd log_norm(N), nk(K);
-  Eigen::ArrayXd weighted(N);
   EmResult result;
   double previous = -std::numeric_limits<double>::infinity(), change = 0;
 
@@ -94,14 +93,10 @@ EmResult runEm(const Eigen::MatrixXd& X, Gmm gmm, const EmOptions& o) {
       const auto uk = static_cast<std::size_t>(k);
       Eigen::VectorXd& mu = gmm.means[uk];
       mu = means.col(k) / nk[k];
-      for (Eigen::Index i = 0; i < D; ++i) centred.col(i).array() = X.col(i).array() - mu[i];
       Eigen::MatrixXd& S = gmm.covariances[uk];
-      for (Eigen::Index i = 0; i < D; ++i) {
-        weighted = resp.col(k).array() * centred.col(i).array();
-        for (Eigen::Index j = 0; j <= i; ++j)
-          S(j, i) = S(i, j) = (weighted * centred.col(j).array()).sum() / nk[k];
-        S(i, i) += reg[i];
-      }
+      detail::weightedScatter(X, resp.col(k), mu, S);
+      S /= nk[k];
+      S.diagonal() += reg;
     }
     result.iterations = it + 1;
     change = ll - previous;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace stentsew::learn::detail {
 
@@ -34,10 +35,141 @@ bool GaussianBatch::set(const Gmm& gmm) {
   return true;
 }
 
+namespace {
+
+// out[n] = c - |L^-1 x_n - s|^2 / 2 for the rows x_n of the column-major X (leading
+// dimension ldx), L^-1 lower triangular (column-major D x D), D a compile-time constant:
+// the samples go in groups of kLanes (GCC/Clang vector extensions: SSE2 / NEON registers,
+// or scalar code elsewhere), each group's D whitened coordinates in registers (no pass over
+// memory per coordinate); the remainder scalar, with the same operations in the same order.
+using Lanes = double __attribute__((vector_size(16)));
+constexpr int kLanes = sizeof(Lanes) / sizeof(double);
+
+template <int D>
+void mahalanobisFixed(const double* X, Eigen::Index N, Eigen::Index ldx, const double* Linv, const double* s, double c,
+                      double* out) {
+  double L[D * (D + 1) / 2];
+  Lanes Lv[D * (D + 1) / 2], sv[D];
+  for (int i = 0, p = 0; i < D; ++i) {
+    sv[i] = Lanes{} + s[i];
+    for (int j = 0; j <= i; ++j, ++p) {
+      L[p] = Linv[j * D + i];
+      Lv[p] = Lanes{} + L[p];
+    }
+  }
+  Eigen::Index n = 0;
+  for (; n + kLanes <= N; n += kLanes) {
+    Lanes x[D];
+#pragma GCC unroll 8
+    for (int j = 0; j < D; ++j) __builtin_memcpy(&x[j], X + j * ldx + n, sizeof(Lanes));
+    Lanes q = {};
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) {
+      const int p0 = i * (i + 1) / 2;
+      Lanes y = x[0] * Lv[p0] - sv[i];
+#pragma GCC unroll 8
+      for (int j = 1; j <= i; ++j) y += Lv[p0 + j] * x[j];
+      q += y * y;
+    }
+    const Lanes r = c - 0.5 * q;
+    __builtin_memcpy(out + n, &r, sizeof(Lanes));
+  }
+  for (; n < N; ++n) {
+    double q = 0;
+    for (int i = 0, p = 0; i < D; ++i) {
+      double y = X[n] * L[p++] - s[i];
+      for (int j = 1; j <= i; ++j) y += L[p++] * X[j * ldx + n];
+      q += y * y;
+    }
+    out[n] = c - 0.5 * q;
+  }
+}
+
+// Row I of S (S(I, j), j <= I) for D a compile-time constant: one pass over the samples,
+// the row's I + 1 sums in registers, the samples in groups of kLanes (the remainder scalar).
+template <int D, int I>
+void scatterRow(const double* X, Eigen::Index N, Eigen::Index ldx, const double* w, const double* mu, double* S) {
+  Lanes acc[I + 1] = {};
+  Eigen::Index n = 0;
+  for (; n + kLanes <= N; n += kLanes) {
+    Lanes wn, xi;
+    __builtin_memcpy(&wn, w + n, sizeof(Lanes));
+    __builtin_memcpy(&xi, X + I * ldx + n, sizeof(Lanes));
+    const Lanes wc = wn * (xi - mu[I]);
+#pragma GCC unroll 8
+    for (int j = 0; j <= I; ++j) {
+      Lanes xj;
+      __builtin_memcpy(&xj, X + j * ldx + n, sizeof(Lanes));
+      acc[j] += wc * (xj - mu[j]);
+    }
+  }
+  double sum[I + 1] = {};
+  for (int j = 0; j <= I; ++j)
+    for (int l = 0; l < kLanes; ++l) sum[j] += acc[j][l];
+  for (; n < N; ++n) {
+    const double wc = w[n] * (X[I * ldx + n] - mu[I]);
+    for (int j = 0; j <= I; ++j) sum[j] += wc * (X[j * ldx + n] - mu[j]);
+  }
+  for (int j = 0; j <= I; ++j) S[j * D + I] = S[I * D + j] = sum[j];
+}
+
+template <int D, int... I>
+void scatterRows(const double* X, Eigen::Index N, Eigen::Index ldx, const double* w, const double* mu, double* S,
+                 std::integer_sequence<int, I...>) {
+  (scatterRow<D, I>(X, N, ldx, w, mu, S), ...);
+}
+
+template <int D>
+void scatterFixed(const double* X, Eigen::Index N, Eigen::Index ldx, const double* w, const double* mu, double* S) {
+  scatterRows<D>(X, N, ldx, w, mu, S, std::make_integer_sequence<int, D>{});
+}
+
+using ScatterKernel = void (*)(const double*, Eigen::Index, Eigen::Index, const double*, const double*, double*);
+ScatterKernel fixedScatter(Eigen::Index D) {
+  switch (D) {
+    case 1: return scatterFixed<1>;
+    case 2: return scatterFixed<2>;
+    case 3: return scatterFixed<3>;
+    case 4: return scatterFixed<4>;
+    case 5: return scatterFixed<5>;
+    case 6: return scatterFixed<6>;
+    case 7: return scatterFixed<7>;
+    case 8: return scatterFixed<8>;
+    default: return nullptr;
+  }
+}
+
+using MahalanobisKernel = void (*)(const double*, Eigen::Index, Eigen::Index, const double*, const double*, double,
+                                   double*);
+constexpr int kMaxFixedDim = 8;
+MahalanobisKernel fixedKernel(Eigen::Index D) {
+  switch (D) {
+    case 1: return mahalanobisFixed<1>;
+    case 2: return mahalanobisFixed<2>;
+    case 3: return mahalanobisFixed<3>;
+    case 4: return mahalanobisFixed<4>;
+    case 5: return mahalanobisFixed<5>;
+    case 6: return mahalanobisFixed<6>;
+    case 7: return mahalanobisFixed<7>;
+    case kMaxFixedDim: return mahalanobisFixed<kMaxFixedDim>;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
 void GaussianBatch::weightedLogDensities(const Eigen::MatrixXd& X, Eigen::MatrixXd& out) {
   const auto K = static_cast<Eigen::Index>(inverse_factors_.size());
   const Eigen::Index N = X.rows(), D = X.cols();
   out.resize(N, K);
+  if (const MahalanobisKernel kernel = fixedKernel(D)) {
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      kernel(X.data(), N, X.outerStride(), inverse_factors_[uk].data(), shifts_[uk].data(), constants_[k],
+             out.col(k).data());
+    }
+    return;
+  }
   row_.resize(N);
   for (Eigen::Index k = 0; k < K; ++k) {
     const auto uk = static_cast<std::size_t>(k);
@@ -52,6 +184,20 @@ void GaussianBatch::weightedLogDensities(const Eigen::MatrixXd& X, Eigen::Matrix
     }
     q = constants_[k] - 0.5 * q;
   }
+}
+
+void weightedScatter(const Eigen::MatrixXd& X, const Eigen::Ref<const Eigen::VectorXd>& w, const Eigen::VectorXd& mu,
+                     Eigen::MatrixXd& S) {
+  const Eigen::Index N = X.rows(), D = X.cols();
+  S.resize(D, D);
+  if (const ScatterKernel kernel = fixedScatter(D)) {
+    kernel(X.data(), N, X.outerStride(), w.data(), mu.data(), S.data());
+    return;
+  }
+  const Eigen::MatrixXd centred = X.rowwise() - mu.transpose();
+  const Eigen::MatrixXd weighted = centred.array().colwise() * w.array();
+  S.noalias() = weighted.transpose() * centred;
+  S.triangularView<Eigen::StrictlyUpper>() = S.transpose();
 }
 
 void GaussianBatch::normalise(Eigen::MatrixXd& out, Eigen::VectorXd& log_norm) {

@@ -36,4 +36,10 @@ class GaussianBatch {
   int failed_ = -1;
 };
 
+// The M step's scatter of one component: S (D x D, symmetric) =
+// sum_n w_n (x_n - mu)(x_n - mu)^T over the rows x_n of X (N x D), w (N) the
+// responsibilities, as sklearn's (resp * diff).T @ diff (unnormalised).
+void weightedScatter(const Eigen::MatrixXd& X, const Eigen::Ref<const Eigen::VectorXd>& w, const Eigen::VectorXd& mu,
+                     Eigen::MatrixXd& S);
+
 }  // namespace stentsew::learn::detail

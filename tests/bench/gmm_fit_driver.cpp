@@ -4,8 +4,10 @@
 // tests/support/gmm_samples.hpp) and DIR/init.csv (the k-means++ initial GMM: per component
 // one line "prior, mean (7), covariance (49, row-major)"), fits EM from that model for
 // exactly ITERATIONS iterations (tolerance 0) REPETITIONS times and prints one JSON line
-// with the final mean log-likelihood per sample and the wall time of every fit (s).
+// with the final mean log-likelihood per sample and the wall time and the process CPU time
+// of every fit (s).
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -66,12 +68,19 @@ int main(int argc, char** argv) {
   em.max_iterations = iterations;
   em.regularisation = reg;
   em.relative_regularisation = relative;
-  std::vector<double> times;
+  auto cpuSeconds = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  std::vector<double> times, cpu_times;
   learn::EmResult r;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = cpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
     r = learn::fitGmm(X, init, em);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    cpu_times.push_back(cpuSeconds() - c0);
   }
   std::cout << std::setprecision(17) << "{\"N\": " << X.rows() << ", \"K\": " << K
             << ", \"iterations\": " << r.iterations << ", \"status\": \""
@@ -79,6 +88,8 @@ int main(int argc, char** argv) {
             << ", \"relative\": " << (relative ? "true" : "false")
             << ", \"mean_log_likelihood\": " << r.mean_log_likelihood << ", \"times\": [";
   for (std::size_t i = 0; i < times.size(); ++i) std::cout << (i ? ", " : "") << times[i];
+  std::cout << "], \"cpu_times\": [";
+  for (std::size_t i = 0; i < cpu_times.size(); ++i) std::cout << (i ? ", " : "") << cpu_times[i];
   std::cout << "]}\n";
   return r.ok() ? 0 : 1;
 }

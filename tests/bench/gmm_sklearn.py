@@ -7,7 +7,10 @@ for exactly ITER iterations (tolerance 0), timing each fit. This script fits the
 from the same initialisation with sklearn.mixture.GaussianMixture(covariance_type='full',
 tol=0, max_iter=ITER, reg_covar=REG, weights_init/means_init/precisions_init), so both run
 the same number of E and M steps, and compares the final mean log-likelihood per sample
-(relative difference, must be <= 1e-6) and the median fit time over the repetitions.
+(relative difference, must be <= 1e-6) and the median fit time over the repetitions: wall
+time, and process CPU time (sklearn's BLAS may use several threads: its CPU time is then the
+larger; a loaded machine inflates wall times but less so CPU times). For a quiet
+single-thread comparison run with OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1.
 
 sklearn's reg_covar is absolute (squared data units). The C++ default is relative
 (reg * the column's variance); for that mode sklearn is given the standardised data
@@ -52,7 +55,7 @@ def load(workdir, d=7):
 def sklearn_fit(X, weights, means, covariances, iterations, reg, reps):
     precisions = np.linalg.inv(covariances)
     precisions = 0.5 * (precisions + np.transpose(precisions, (0, 2, 1)))
-    times, gm = [], None
+    times, cpu_times, gm = [], [], None
     for _ in range(reps):
         gm = GaussianMixture(n_components=len(weights), covariance_type="full", tol=0.0,
                              reg_covar=reg, max_iter=iterations, n_init=1,
@@ -60,10 +63,11 @@ def sklearn_fit(X, weights, means, covariances, iterations, reg, reps):
                              means_init=means, precisions_init=precisions, random_state=0)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             gm.fit(X)
             times.append(time.perf_counter() - t0)
-    return gm.score(X), gm.n_iter_, times
+            cpu_times.append(time.process_time() - c0)
+    return gm.score(X), gm.n_iter_, times, cpu_times
 
 
 def main():
@@ -79,8 +83,8 @@ def main():
     print(f"scikit-learn {sklearn.__version__}, numpy {np.__version__}; {args.iter} EM "
           f"iterations per fit, medians of {args.reps} fits, reg {args.reg:g}")
     print(f"{'mode':9} {'N':>5} {'K':>3} {'loglik C++':>16} {'loglik sklearn':>16} "
-          f"{'rel diff':>9} {'C++ ms':>8} {'sklearn ms':>10} {'ratio':>6}")
-    worst, ratios = 0.0, []
+          f"{'rel diff':>9} {'C++ ms':>8} {'sklearn ms':>10} {'ratio':>6} {'CPU ratio':>9}")
+    worst, ratios, cpu_ratios = 0.0, [], []
     with tempfile.TemporaryDirectory() as workdir:
         for mode in ("absolute", "relative"):
             for seed, (n, k) in enumerate(cases, start=1):
@@ -93,7 +97,7 @@ def main():
                     X, m = X / s, m / s
                     S = S / np.outer(s, s)[None, :, :]
                     shift = -np.log(s).sum()
-                ll, n_iter, times = sklearn_fit(X, w, m, S, args.iter, args.reg, args.reps)
+                ll, n_iter, times, cpu_times = sklearn_fit(X, w, m, S, args.iter, args.reg, args.reps)
                 ll += shift
                 assert n_iter == cpp["iterations"], (n_iter, cpp["iterations"])
                 rel = abs(cpp["mean_log_likelihood"] - ll) / abs(ll)
@@ -101,11 +105,14 @@ def main():
                 t_cpp = statistics.median(cpp["times"]) * 1e3
                 t_sk = statistics.median(times) * 1e3
                 ratios.append(t_sk / t_cpp)
+                cpu_ratio = statistics.median(cpu_times) / statistics.median(cpp["cpu_times"])
+                cpu_ratios.append(cpu_ratio)
                 print(f"{mode:9} {n:5d} {k:3d} {cpp['mean_log_likelihood']:16.10f} {ll:16.10f} "
-                      f"{rel:9.2e} {t_cpp:8.3f} {t_sk:10.3f} {t_sk / t_cpp:6.1f}")
+                      f"{rel:9.2e} {t_cpp:8.3f} {t_sk:10.3f} {t_sk / t_cpp:6.1f} {cpu_ratio:9.1f}")
     print(f"worst relative log-likelihood difference {worst:.2e} (limit 1e-6); "
           f"time ratio sklearn / C++: median {statistics.median(ratios):.1f}, "
-          f"min {min(ratios):.1f}")
+          f"min {min(ratios):.1f}; CPU time ratio: median {statistics.median(cpu_ratios):.1f}, "
+          f"min {min(cpu_ratios):.1f}")
     return 0 if worst <= 1e-6 else 1
 
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <utility>
 
 #include "learn/kmeans.hpp"
 #include "support/gmm_checks.hpp"
@@ -83,9 +84,11 @@ TEST(Em, RecoversKnownMixturesWithinSamplingError) {
 // The same fits agree with the moments of the samples grouped by their true labels (the
 // complete-data maximum-likelihood estimate), far more tightly than the sampling error.
 TEST(Em, MatchesTheLabelledSampleMomentsOnSeparatedMixtures) {
-  for (unsigned seed : {7u, 8u, 9u}) {
+  // D = 10: the M step's general path (the fixed-dimension kernels cover D <= 8).
+  for (auto [seed, D] : {std::pair{7u, 0}, std::pair{8u, 0}, std::pair{9u, 0}, std::pair{10u, 2}, std::pair{11u, 10}}) {
     std::mt19937_64 rng(seed);
     testing::RandomMixtureOptions o;
+    if (D > 0) o.D = D;
     o.K = 3;
     o.separation = 12;
     const Gmm truth = randomMixture(rng, o);

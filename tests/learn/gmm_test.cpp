@@ -32,7 +32,7 @@ double directDensity(const Gmm& g, const Eigen::VectorXd& x) {
 TEST(Gmm, LogDensityMatchesTheExplicitFormula) {
   std::mt19937_64 rng(11);
   for (int K : {1, 2, 4}) {
-    for (int D : {1, 3, 7}) {
+    for (int D : {1, 3, 7, 8, 9}) {  // 1-8: the fixed-dimension kernels; 9: the general path
       testing::RandomMixtureOptions o;
       o.K = K;
       o.D = D;
