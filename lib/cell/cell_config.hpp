@@ -58,6 +58,9 @@ struct Camera {
 
 struct CellConfig {
   std::string file;
+  // Which drivers run this cell (`drivers:`, default "sim": the built-in simulated cell);
+  // `run` looks the name up among the driver sets the executable was built with.
+  std::string drivers = "sim";
   std::array<Arm, 3> arms;  // A, B, C
   geom::Pose T_w_sew;
   Camera camera;

@@ -147,9 +147,11 @@ geom::FrameGraph CellConfig::fixedFrames() const {
 CellConfig readCellConfig(const std::string& path) {
   const YamlView top(geom::loadYamlFile(path), path);
   top.requireHeader("cell", 1);
-  top.allowKeys({"arms", "sewing_pose", "camera", "mandrel_adaptor", "force_sensor", "needle_drivers"});
+  top.allowKeys({"arms", "sewing_pose", "camera", "mandrel_adaptor", "force_sensor", "needle_drivers", "drivers"});
   CellConfig c;
   c.file = path;
+  c.drivers = top.get("drivers", std::string("sim"));
+  if (c.drivers.empty()) top["drivers"].fail("empty driver set name (expected e.g. sim)");
   const YamlView arms = top["arms"];
   arms.allowKeys({"A", "B", "C"});
   const char* names[3] = {"A", "B", "C"};

@@ -6,6 +6,8 @@ stentsew: cell/1
 # and reaches towards the centre; the sewing arms A and B stand at -y and +y.
 # Paths are relative to this file.
 
+drivers: sim                           # the driver set `run` uses: sim = the built-in simulated cell
+
 arms:
   A:                                   # sewing arm with needle driver A
     urdf: ../robots/iiwa7.urdf         # KUKA LBR iiwa 7 R800, kinematics and limits
@@ -36,7 +38,7 @@ sewing_pose:
   T_w_sew: {p: [0.0, 0.0, 0.28], q: [0.0, 0.0, 0.0, 1.0]}
 
 camera:                                 # stereo camera above the workspace, looking down
-  T_w_c: {p: [0.0, -0.03, 0.73], q: [0.0, 1.0, 0.0, 0.0]}   # 0.45 m above the sewing pose, optical z down (-z_w)
+  T_w_c: {p: [0.04, 0.0, 0.73], q: [0.0, 0.7071067811865476, 0.7071067811865476, 0.0]}   # 0.45 m above the sewing pose, optical z down (-z_w), image x along +y_w (A left, B right), image y along +x_w (C below)
   calibration: camera/stereo.yaml       # intrinsics, distortion, baseline (stentsew: camera/1)
 
 mandrel_adaptor:                        # octagonal prism between force sensor and mandrel

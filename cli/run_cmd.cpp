@@ -1,0 +1,228 @@
+// stentsew run PROGRAM [--cell sim|FILE] [--seed N] [--report DIR] [--resume JOURNAL]: sews
+// the program on a cell. The cell file's `drivers:` selects the driver set (only the
+// built-in simulated cell, `sim`, in this build); the executor (lib/exec) sees the drivers'
+// interfaces only. With the simulated cell the report adds the simulator's ground truth
+// for every attempt (stitch size, entry/exit points, the paper's failure causes).
+#include <csignal>
+#include <filesystem>
+#include <map>
+
+#include "cell/io.hpp"
+#include "commands.hpp"
+#include "design/io.hpp"
+#include "exec/executor.hpp"
+#include "exec/io.hpp"
+#include "geom/error.hpp"
+#include "plan/io.hpp"
+#include "program/io.hpp"
+#include "sim/io.hpp"
+#include "sim/sim_cell.hpp"
+#include "vision/io.hpp"
+
+namespace stentsew::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void onSignal(int) { g_stop = 1; }
+
+// The simulated cell's ground truth for the report.
+class SimScorer : public exec::AttemptScorer {
+ public:
+  SimScorer(std::shared_ptr<sim::SimWorld> world, const program::Program& prog)
+      : world_(std::move(world)), entry_s0_(intendedEntry(prog, world_->options().needle)) {}
+
+  std::optional<exec::AttemptScore> score(const program::Stitch& st, double t0, double t1) override {
+    const sim::StitchScore s = world_->scoreAttempt(t0, t1);
+    exec::AttemptScore a;
+    a.success = s.success;
+    a.cause = sim::toString(s.cause);
+    a.detail = s.detail;
+    a.punctured = s.punctured;
+    if (s.punctured) {
+      const geom::Pose T_s_m = st.T_m_s.inverse();
+      a.entry_s = T_s_m * s.stitch.entry_m;
+      a.exit_s = T_s_m * (s.stitch.exited ? s.stitch.exit_m : s.stitch.entry_m);
+      a.stitch_size = s.stitch.size;
+      a.puncture_error = (a.entry_s - entry_s0_).head<2>().norm();
+      a.wire_clearance = s.stitch.wire_clearance;
+      a.straddles = s.stitch.straddles;
+      a.touches = s.stitch.touches;
+      a.entangled = s.stitch.entangled;
+    }
+    return a;
+  }
+
+  // Where P1's reference puts the needle's tip through the surface (z_s0 = 0, going down).
+  static Eigen::Vector3d intendedEntry(const program::Program& prog, const vision::NeedleModel& needle) {
+    const program::Reference& r = prog.cycle[0];
+    for (std::size_t k = 1; k < r.size(); ++k) {
+      const Eigen::Vector3d a = r.T_frame_tool[k - 1] * needle.tip(), b = r.T_frame_tool[k] * needle.tip();
+      if (a.z() > 0 && b.z() <= 0) return a + (b - a) * (a.z() / (a.z() - b.z()));
+    }
+    return Eigen::Vector3d::Zero();
+  }
+
+ private:
+  std::shared_ptr<sim::SimWorld> world_;
+  Eigen::Vector3d entry_s0_;
+};
+
+std::string resolveNear(const std::string& path, const std::string& near_file) {
+  if (path.empty() || std::filesystem::exists(path)) return path;
+  const std::filesystem::path p(path);
+  if (p.is_relative()) {
+    const auto q = std::filesystem::path(near_file).parent_path() / p.filename();
+    if (std::filesystem::exists(q)) return q.string();
+  }
+  return path;
+}
+
+Run addRunCommand(CLI::App& app) {
+  struct Args {
+    std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full";
+    unsigned seed = 1;
+    int stitches = -1, supersample = 2;
+  };
+  auto a = std::make_shared<Args>();
+  app.add_option("PROGRAM", a->program, "Stitch program (stentsew: program/1) made by compile")->required();
+  app.add_option("--cell", a->cell,
+                 "'sim' (the built-in simulated cell, default) or a cell file (stentsew: cell/1) whose `drivers:` "
+                 "selects the drivers");
+  app.add_option("--seed", a->seed, "Seed of the simulated cell (noise, registration errors, slips)");
+  app.add_option("--noise", a->noise, "Noise model of the simulated cell (stentsew: sim-noise/1); default share/sim/noise.yaml");
+  app.add_option("--truth", a->truth,
+                 "The mandrel's design truth for the simulated cell (stentsew: truth/1); default: beside the plan's mesh");
+  app.add_option("--report", a->report, "Write DIR/report.yaml (stentsew: report/1), report.csv and stitch_sizes.svg");
+  app.add_option("--journal", a->journal, "Journal to append finished stitches to (default: DIR/journal.yaml with "
+                                          "--report, else PROGRAM with .journal.yaml)");
+  app.add_option("--resume", a->resume, "Continue an interrupted run from its journal (skips its finished stitches)");
+  app.add_option("--mode", a->mode, "full, no-needle-detection (markers only) or replay (record-and-replay, no camera)")
+      ->check(CLI::IsMember({"full", "no-needle-detection", "replay"}));
+  app.add_option("--stitches", a->stitches, "Sew at most this many stitches of the program (from the first unfinished)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sim-supersample", a->supersample, "Simulated camera: renderer samples per pixel and axis")
+      ->check(CLI::Range(1, 4));
+  return [a](const Console& con) {
+    // Everything is validated before anything moves.
+    const program::Program prog = program::readProgram(a->program);
+    const std::string program_sha = program::sha256File(a->program);
+    const std::string cell_path = a->cell == "sim" ? cell::defaultCellPath() : a->cell;
+    const cell::CellConfig cellc = cell::readCellConfig(cell_path);
+    if (cellc.drivers != "sim")
+      throw InputError(cell_path, "drivers",
+                       "driver set '" + cellc.drivers + "' is not available in this build (available: sim)");
+    program::requireProgramDigests(prog, a->program, cell_path);
+
+    const std::string journal_path = !a->resume.empty() ? a->resume
+                                     : !a->journal.empty() ? a->journal
+                                     : !a->report.empty() ? (std::filesystem::path(a->report) / "journal.yaml").string()
+                                                          : replaceExtension(a->program, ".journal.yaml");
+    std::vector<exec::StitchOutcome> previous;
+    if (!a->resume.empty()) {
+      const exec::Journal j = exec::readJournal(a->resume);
+      for (const auto& w : j.warnings) con.warn("{}", w);
+      if (j.header.program_sha256 != program_sha)
+        throw InputError(a->resume, "program", "the journal is of another program (sha256 " + j.header.program_sha256 +
+                                                   ", " + a->program + " has " + program_sha + ")");
+      for (std::size_t i = 0; i < j.stitches.size(); ++i)
+        if (j.stitches[i].stitch != static_cast<int>(i) || i >= prog.stitches.size() ||
+            j.stitches[i].slot != prog.stitches[i].slot)
+          throw InputError(a->resume, "stitches[" + std::to_string(i) + "]",
+                           "the journal's stitches are not the program's first ones in order");
+      previous = j.stitches;
+    } else if (std::filesystem::exists(journal_path)) {
+      throw InputError(journal_path, "", "a journal of an earlier run exists: continue it with --resume " + journal_path +
+                                             ", or remove it");
+    }
+    const std::size_t first = previous.size();
+    if (!previous.empty() && previous.back().result == exec::StitchOutcome::Result::Aborted)
+      con.warn("the journal's run aborted at stitch {}; continuing after it", previous.back().stitch);
+    exec::ExecOptions eo;
+    eo.mode = *exec::parseExecMode(a->mode);
+
+    // The drivers: the built-in simulated cell.
+    const std::string noise_path = a->noise.empty() ? sim::defaultSimNoisePath() : a->noise;
+    const sim::SimNoise noise = sim::readSimNoise(noise_path);
+    std::string truth_path = a->truth;
+    if (truth_path.empty()) {
+      const plan::PlanFile plan = plan::readPlan(resolveNear(prog.plan.path, a->program));
+      truth_path = resolveNear(replaceExtension(plan.source.path, ".truth.yaml"), prog.plan.path);
+      if (!std::filesystem::exists(truth_path))
+        throw InputError(a->program, "sources.plan",
+                         "the simulated cell needs the mandrel's design truth (" + truth_path +
+                             " not found): give --truth FILE (written by `stentsew design`)");
+    }
+    const design::DesignTruth truth = design::readTruth(truth_path);
+    sim::SimCameraOptions camo;
+    camo.supersample = a->supersample;
+    sim::SimCell simcell = sim::makeSimCell(cellc, noise, truth, a->seed, {},
+                                            vision::readStereoCalibration(cellc.camera.calibration), camo);
+    SimScorer scorer(simcell.world, prog);
+
+    if (!a->report.empty()) std::filesystem::create_directories(a->report);
+    exec::JournalWriter journal(journal_path, {a->program, program_sha});
+
+    program::Program todo = prog;
+    if (a->stitches > 0 && first + a->stitches < todo.stitches.size()) todo.stitches.resize(first + a->stitches);
+    exec::Executor executor(todo, cellc, simcell.drivers, eo);
+    g_stop = 0;
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    exec::RunCallbacks cb;
+    cb.stop_requested = [] { return g_stop != 0; };
+    cb.scorer = &scorer;
+    const std::size_t total = todo.stitches.size();
+    cb.attempt_finished = [&](const exec::AttemptRecord& r) {
+      std::string what = r.score ? (r.score->success ? fmt::format("success, stitch {:.2f} mm", 1e3 * r.score->stitch_size)
+                                                     : "failed: " + r.score->cause + " (" + r.score->detail + ")")
+                                 : (r.completed ? "completed" : "failed");
+      if (!r.completed) what += fmt::format("; executor: {}: {}", exec::toString(r.failure), r.message);
+      con.info("stitch {}/{} (slot {}), attempt {}: {} [t = {:.1f} s]\n", r.stitch + 1, total, r.slot, r.attempt + 1,
+               what, r.t_end);
+    };
+    cb.stitch_finished = [&](const exec::StitchOutcome& s) { journal.append(s); };
+    const exec::RunSummary summary = executor.run(first, cb);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+
+    // The journal's stitches and this run's finished ones (an interrupted stitch is in neither).
+    std::vector<exec::StitchOutcome> all = previous;
+    all.insert(all.end(), summary.stitches.begin(), summary.stitches.end());
+    if (!a->report.empty()) {
+      exec::ReportInfo info;
+      info.program_file = a->program;
+      info.program_sha256 = program_sha;
+      info.cell_file = cell_path;
+      info.mode = a->mode;
+      info.noise_file = noise_path;
+      info.seed = a->seed;
+      info.status = exec::toString(summary.status);
+      info.message = summary.message;
+      info.demonstrated_stitch_size = 0.0041;
+      const std::filesystem::path dir(a->report);
+      AtomicFiles files;
+      files.add((dir / "report.yaml").string(), exec::reportYaml(info, all));
+      files.add((dir / "report.csv").string(), exec::reportCsv(all));
+      files.add((dir / "stitch_sizes.svg").string(), exec::stitchSizesSvg(info, all));
+      files.commit();
+    }
+    const exec::ReportTotals t = exec::reportTotals(all);
+    con.info("{} stitch(es), {} attempt(s): {} successful ({:.0f} %), stitch size {:.2f} +- {:.2f} mm; {}\n", t.stitches,
+             t.attempts, t.successes, 100 * t.success_rate, 1e3 * t.size_mean, 1e3 * t.size_sd,
+             exec::toString(summary.status));
+    if (summary.status == exec::RunSummary::Status::Completed) return 0;
+    std::fprintf(stderr, "stentsew: error: %s: %s%s\n", a->program.c_str(), summary.message.c_str(),
+                 summary.status == exec::RunSummary::Status::Interrupted
+                     ? (" (continue with --resume " + journal_path + ")").c_str()
+                     : "");
+    return 4;
+  };
+}
+
+const Registration registration{"run", "Sew a stitch program on a cell (default: the built-in simulated cell)", 50,
+                                addRunCommand};
+
+}  // namespace
+
+}  // namespace stentsew::cli

@@ -1,0 +1,707 @@
+#include "exec/executor.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <cstdio>
+#include <cstdlib>
+
+#include "exec/arm_history.hpp"
+#include "exec/hand_eye_correction.hpp"
+#include "exec/needle_grip.hpp"
+#include "robot/ik.hpp"
+#include "robot/kinematics.hpp"
+
+namespace stentsew::exec {
+
+const char* toString(ExecMode m) {
+  switch (m) {
+    case ExecMode::Full: return "full";
+    case ExecMode::NoNeedleDetection: return "no-needle-detection";
+    case ExecMode::Replay: return "replay";
+  }
+  return "?";
+}
+
+std::optional<ExecMode> parseExecMode(const std::string& s) {
+  for (ExecMode m : {ExecMode::Full, ExecMode::NoNeedleDetection, ExecMode::Replay})
+    if (s == toString(m)) return m;
+  return std::nullopt;
+}
+
+const char* toString(RunSummary::Status s) {
+  switch (s) {
+    case RunSummary::Status::Completed: return "completed";
+    case RunSummary::Status::Aborted: return "aborted";
+    case RunSummary::Status::Interrupted: return "interrupted";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+constexpr int kA = 0, kB = 1, kC = 2;
+
+// Ends the current attempt from anywhere inside it (local control flow of this file).
+struct AttemptFailed {
+  ExecFailure failure;
+  std::string message;
+};
+// The needle is nowhere the executor can restore it from.
+struct Unrecoverable {
+  std::string message;
+};
+
+Body bodyOf(int arm) { return arm == kC ? Body::Mandrel : arm == kA ? Body::DriverA : Body::DriverB; }
+char nameOf(int arm) { return "ABC"[arm]; }
+
+// The reference's mean pose at executed time tau (s from the reference's start).
+geom::Pose sample(const program::Reference& r, double tau) {
+  if (tau <= r.t.front()) return r.T_frame_tool.front();
+  if (tau >= r.t.back()) return r.T_frame_tool.back();
+  const auto it = std::upper_bound(r.t.begin(), r.t.end(), tau);
+  const std::size_t k = static_cast<std::size_t>(it - r.t.begin());
+  const double s = (tau - r.t[k - 1]) / (r.t[k] - r.t[k - 1]);
+  return geom::interpolate(r.T_frame_tool[k - 1], r.T_frame_tool[k], s);
+}
+
+Eigen::VectorXd sampleJoints(const program::Reference& r, double tau) {
+  if (tau <= r.t.front()) return r.q_nominal.front();
+  if (tau >= r.t.back()) return r.q_nominal.back();
+  const auto it = std::upper_bound(r.t.begin(), r.t.end(), tau);
+  const std::size_t k = static_cast<std::size_t>(it - r.t.begin());
+  const double s = (tau - r.t[k - 1]) / (r.t[k] - r.t[k - 1]);
+  return (1 - s) * r.q_nominal[k - 1] + s * r.q_nominal[k];
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+struct Executor::Impl {
+  const program::Program& prog;
+  const cell::CellConfig& cell;
+  cell::Drivers& drv;
+  ExecOptions opt;
+  bool use_vision;
+  std::unique_ptr<CellVision> vision;
+  std::array<ArmHistory, 3> hist;
+  std::array<HandEyeCorrection, 3> corr;
+  std::array<geom::Pose, 3> T_ee_body, T_ee_tool;
+  std::array<cell::ArmState, 3> state;
+  std::array<std::optional<Eigen::VectorXd>, 3> q_cmd;
+  long last_seq = -1;
+  const RunCallbacks* cb = nullptr;
+  AttemptRecord* rec = nullptr;
+  vision::NeedleModel needle;  // the needle the program's grips were learned with
+
+  Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
+      : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
+    const geom::Pose T_c_w = cell.camera.T_w_c.inverse();
+    for (int i = 0; i < 3; ++i) corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain);
+    T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
+    T_ee_tool[kC] = cell.T_ee_m;
+    for (int i = 0; i < 2; ++i) {
+      T_ee_body[i] = cell.needle_drivers[i].adaptor.T_ee_adaptor;
+      T_ee_tool[i] = cell.needle_drivers[i].T_ee_d;
+    }
+    if (use_vision) {
+      if (!drv.camera) throw std::invalid_argument("the cell has no camera; only --mode replay runs without one");
+      vision = std::make_unique<CellVision>(cell, drv.camera->calibration(), opt.vision);
+    }
+  }
+
+  double now() const { return drv.clock->now(); }
+
+  void check(const cell::Status& s) {
+    if (!s.ok() && s.fault != cell::FaultKind::LostFrame)
+      throw AttemptFailed{ExecFailure::DriverFault, fmt::format("{}: {}: {}", s.device, cell::toString(s.fault), s.message)};
+  }
+
+  // One control period: the clock, the arms' states, the newest camera frame.
+  void tick(double t_until) {
+    drv.clock->sleepUntil(t_until);
+    if (cb && cb->stop_requested && cb->stop_requested())
+      throw AttemptFailed{ExecFailure::Interrupted, "stop requested (signal)"};
+    for (int i = 0; i < 3; ++i) {
+      check(drv.arms[i]->state(state[i]));
+      hist[i].add(state[i].t, state[i].q);
+    }
+    if (!use_vision) return;
+    cell::StereoFrame f;
+    const cell::Status s = drv.camera->nextFrame(last_seq, 0.0, f);
+    if (s.fault == cell::FaultKind::Timeout) return;
+    check(s);
+    if (f.sequence <= last_seq) return;
+    last_seq = f.sequence;
+    const FrameObservation obs = vision->process(f);
+    for (int i = 0; i < 3; ++i) {
+      const BodyObservation& b = obs.bodies[static_cast<int>(bodyOf(i))];
+      if (!b.found) continue;
+      const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure);
+      if (q) corr[i].addObservation(b.T_c_b, robot::forwardKinematics(cell.arms[i].model, *q), T_ee_body[i]);
+    }
+  }
+
+  void wait(double duration) {
+    const double t_end = now() + duration;
+    while (now() < t_end - 1e-9) tick(std::min(t_end, now() + opt.control_period));
+  }
+
+  // The tool (jaws d, or the mandrel m) as the camera sees it now (filter prediction).
+  std::optional<geom::Pose> seenTool(int arm) const {
+    if (!vision) return std::nullopt;
+    const std::optional<geom::Pose> T_c_b = vision->pose(bodyOf(arm), now());
+    if (!T_c_b) return std::nullopt;
+    return *T_c_b * T_ee_body[arm].inverse() * T_ee_tool[arm];
+  }
+
+  void requireTracking(int arm) {
+    if (!use_vision) return;
+    const double since = now() - vision->lastSeen(bodyOf(arm));
+    if (since > prog.tolerances.tracking_timeout)
+      throw AttemptFailed{ExecFailure::TrackingLost,
+                          fmt::format("arm {}'s adaptor not seen for {:.2f} s (timeout {:.2f} s)", nameOf(arm), since,
+                                      prog.tolerances.tracking_timeout)};
+  }
+
+  Eigen::VectorXd seed(int arm) const { return q_cmd[arm] ? *q_cmd[arm] : state[arm].q; }
+
+  // Streams the joint set-point that puts the arm's tool at T_c_tool (look-and-move).
+  void commandTool(int arm, const geom::Pose& T_c_tool, double duration, const Eigen::VectorXd* q_hint = nullptr) {
+    const robot::RobotModel& model = cell.arms[arm].model;
+    const geom::Pose T_r_ee = corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]);
+    robot::IkOptions ik;
+    ik.max_starts = 2;
+    ik.limit_margin = 0.5 / kDeg;
+    ik.weight_previous = 1.0;
+    robot::IkResult r = robot::solveIk(model, T_r_ee, q_hint ? *q_hint : seed(arm), ik);
+    if (!r.ok() && q_hint) r = robot::solveIk(model, T_r_ee, seed(arm), ik);
+    if (!r.ok())
+      throw AttemptFailed{ExecFailure::Unreachable,
+                          fmt::format("arm {}: {} ({:.2f} mm, {:.2f} deg from the target)", nameOf(arm), r.message,
+                                      1e3 * r.position_error, r.rotation_error * kDeg)};
+    commandJoints(arm, r.q, duration);
+  }
+
+  void commandJoints(int arm, const Eigen::VectorXd& q, double duration) {
+    check(drv.arms[arm]->commandJoints(q, duration));
+    q_cmd[arm] = q;
+  }
+
+  // Joint-space move (not servoed), then waits until the arm has stopped.
+  void transit(int arm, const Eigen::VectorXd& q) {
+    const Eigen::VectorXd q0 = seed(arm);
+    const double dmax = (q - q0).cwiseAbs().maxCoeff();
+    const double T = std::max(opt.min_transit, dmax / opt.transit_speed);
+    const double t0 = now();
+    for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
+      const double s = std::min(1.0, t / T);
+      const double h = s * s * (3 - 2 * s);  // smooth start and stop
+      commandJoints(arm, q0 + h * (q - q0), opt.control_period);
+      tick(t0 + t);
+    }
+    commandJoints(arm, q, opt.control_period);
+    const double t_end = now() + opt.settle_timeout;
+    do tick(now() + opt.control_period);
+    while (state[arm].moving && now() < t_end);
+  }
+
+  // Transit to where the tool must be (through the correction and IK), then settle.
+  void transitToTool(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, double tol_p, double tol_r) {
+    const geom::Pose T_r_ee = corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]);
+    robot::IkOptions ik;
+    ik.limit_margin = 1.0 / kDeg;
+    ik.max_starts = 16;
+    const robot::IkResult r = robot::solveIk(cell.arms[arm].model, T_r_ee, q_hint ? *q_hint : seed(arm), ik);
+    if (!r.ok())
+      throw AttemptFailed{ExecFailure::Unreachable, fmt::format("arm {}: transit target: {}", nameOf(arm), r.message)};
+    transit(arm, r.q);
+    if (use_vision) settle(arm, T_c_tool, tol_p, tol_r);
+  }
+
+  // Holds the target, servoing, until the tool is seen within tolerance; returns the error.
+  double settle(int arm, const geom::Pose& T_c_tool, double tol_p, double tol_r,
+                ExecFailure failure = ExecFailure::ServoNotConverged) {
+    if (!use_vision) {
+      const double t_end = now() + opt.settle_timeout;
+      do tick(now() + opt.control_period);
+      while (state[arm].moving && now() < t_end);
+      return 0;
+    }
+    const double t_end = now() + opt.settle_timeout;
+    geom::PoseError e{INFINITY, INFINITY};
+    int good = 0;
+    while (true) {
+      commandTool(arm, T_c_tool, opt.control_period);
+      tick(now() + opt.control_period);
+      requireTracking(arm);
+      if (const auto seen = seenTool(arm)) {
+        e = geom::poseError(*seen, T_c_tool);
+        good = (e.translation <= tol_p && e.rotation <= tol_r) ? good + 1 : 0;
+        if (good >= 3) return e.translation;
+      }
+      if (now() >= t_end)
+        throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target "
+                                                 "(tolerance {:.3f} mm, {:.2f} deg)",
+                                                 nameOf(arm), 1e3 * e.translation, e.rotation * kDeg, 1e3 * tol_p,
+                                                 tol_r * kDeg)};
+    }
+  }
+
+  // Follows a reference: the tool's camera pose from the reference pose at each period.
+  template <class Map>
+  void follow(int arm, const program::Reference& ref, Map map) {
+    const double t0 = now();
+    for (double tau = 0; tau < ref.duration + 1e-9; tau += opt.control_period) {
+      if (opt.mode == ExecMode::Replay) {
+        commandJoints(arm, sampleJoints(ref, tau + opt.control_period), opt.control_period);
+      } else {
+        commandTool(arm, map(sample(ref, tau + opt.control_period)), opt.control_period);
+        requireTracking(arm);
+      }
+      tick(t0 + tau + opt.control_period);
+    }
+    const geom::Pose end = map(ref.T_frame_tool.back());
+    const double err = opt.mode == ExecMode::Replay
+                           ? settle(arm, end, 0, 0)
+                           : settle(arm, end, prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+    rec->servo_position_error.push_back(err);
+  }
+
+  void jaw(int driver, bool close) {
+    cell::NeedleDriver& d = *drv.needle_drivers[driver];
+    check(close ? d.close() : d.open());
+    const double t_end = now() + opt.jaw_timeout;
+    while (true) {
+      tick(now() + opt.control_period);
+      cell::JawState s;
+      check(d.state(s));
+      if (s == (close ? cell::JawState::Closed : cell::JawState::Open)) return;
+      if (now() > t_end)
+        throw AttemptFailed{ExecFailure::DriverFault,
+                            fmt::format("needle driver {} did not report {} within {:.2f} s", nameOf(driver),
+                                        close ? "closed" : "open", opt.jaw_timeout)};
+    }
+  }
+
+  cell::JawState jawState(int driver) {
+    cell::JawState s = cell::JawState::Open;
+    check(drv.needle_drivers[driver]->state(s));
+    return s;
+  }
+
+  // The needle in a driver's jaws, from needle_frames new frames (median of the found
+  // offsets). Returns the grip T_d_n, or nullopt when it is not there.
+  std::optional<geom::Pose> detectGrip(int driver, const geom::Pose& T_d_n_expected, int after_primitive) {
+    const GripSearch search = gripSearch(needle, T_d_n_expected);
+    std::vector<vision::NeedleDetection> found;
+    int tried = 0;
+    const double t_end = now() + 2.0;
+    long seq = last_seq;
+    while (tried < opt.needle_frames && now() < t_end) {
+      tick(now() + opt.control_period);
+      if (last_seq == seq) continue;
+      seq = last_seq;
+      ++tried;
+      const vision::NeedleDetection d = vision->detectNeedle(driver == kA ? Body::DriverA : Body::DriverB, search.model, opt.jaws);
+      if (d.status == vision::NeedleStatus::Found) found.push_back(d);
+      if (const char* dbg = std::getenv("STENTSEW_EXEC_DEBUG_DIR")) {
+        static int n_crop = 0;
+        const cell::StereoFrame* f = vision->lastFrame();
+        cv::Mat img;
+        cv::cvtColor(f->left, img, cv::COLOR_GRAY2BGR);
+        if (const auto T_c_b = vision->pose(driver == kA ? Body::DriverA : Body::DriverB, f->t_exposure)) {
+          const geom::Pose T_c_d = *T_c_b * vision->T_adaptor_d(driver);
+          for (const auto& p : needle.arcPoints(20)) {
+            const Eigen::Vector2d px = vision->camera().left.project(T_c_d * T_d_n_expected * p);
+            cv::circle(img, cv::Point(px.x(), px.y()), 1, cv::Scalar(0, 0, 255), -1);
+          }
+          const Eigen::Vector2d o = vision->camera().left.project(T_c_d.translation());
+          cv::Rect roi(int(o.x()) - 40, int(o.y()) - 30, 80, 60);
+          roi &= cv::Rect(0, 0, img.cols, img.rows);
+          cv::Mat raw, big;
+          cv::cvtColor(f->left(roi), raw, cv::COLOR_GRAY2BGR);
+          cv::resize(raw, big, {}, 6, 6, cv::INTER_NEAREST);
+          cv::imwrite(fmt::format("{}/crop_{:03d}.png", dbg, n_crop++), big);
+        }
+        static int n = 0;
+        cv::imwrite(fmt::format("{}/needle_{:03d}.png", dbg, n++), img);
+      }
+      if (std::getenv("STENTSEW_EXEC_DEBUG"))
+        std::fprintf(stderr, "needle %c: %s %s obj %.3f score %.3f cov %.2f contrast %.2f o(%.2f mm %.1f %.1f %.1f) exp(%.2f %.1f %.1f %.1f) g %.1f flip %d\n",
+                     nameOf(driver), vision::toString(d.status), d.message.c_str(), d.objective, d.score, d.coverage,
+                     d.contrast, 1e3 * d.offset.tx, d.offset.rx * kDeg, d.offset.ry * kDeg, d.offset.rz * kDeg,
+                     1e3 * search.expected.tx, search.expected.rx * kDeg, search.expected.ry * kDeg,
+                     search.expected.rz * kDeg, search.model.grip_angle * kDeg, int(search.flipped));
+    }
+    GripRecord g;
+    g.after_primitive = after_primitive;
+    g.driver = nameOf(driver);
+    if (2 * static_cast<int>(found.size()) < std::max(tried, 1)) {
+      rec->grips.push_back(g);
+      return std::nullopt;
+    }
+    std::vector<double> tx, rx, ry, rz, sc;
+    for (const auto& d : found) {
+      tx.push_back(d.offset.tx), rx.push_back(d.offset.rx), ry.push_back(d.offset.ry), rz.push_back(d.offset.rz);
+      sc.push_back(d.score);
+    }
+    const vision::NeedleOffset o{median(tx), median(rx), median(ry), median(rz)};
+    const geom::Pose T = gripFromDetection(search, vision::T_d_n(search.model, o));
+    const geom::PoseError e = geom::poseError(T, T_d_n_expected);
+    g.found = true;
+    g.tx = o.tx - search.expected.tx, g.rx = o.rx - search.expected.rx;
+    g.ry = o.ry - search.expected.ry, g.rz = o.rz - search.expected.rz;
+    g.deviation_position = e.translation;
+    g.deviation_rotation = e.rotation;
+    g.score = median(sc);
+    rec->grips.push_back(g);
+    return T;
+  }
+
+  // Where a driver shows its needle to the camera: the jaws' axis x_d tilted by
+  // present_tilt from the optical axis (away from the camera, keeping its azimuth in the
+  // image), y_d in the plane of x_d and the optical axis, the jaws moved present_lift
+  // towards the camera. The needle's plane (perpendicular to x_d at the nominal grip) is then
+  // seen at present_tilt from face-on and the adaptor's markers at 90 deg - present_tilt
+  // or less: at the sewing pose the camera looks along the needle's plane (edge-on).
+  geom::Pose presentation(int arm, const geom::Pose& T_c_d) const {
+    const Eigen::Vector3d z(0, 0, 1);
+    Eigen::Vector3d dir = T_c_d.linear().col(0);
+    dir.z() = 0;
+    dir = dir.norm() > 1e-6 ? Eigen::Vector3d(dir.normalized()) : Eigen::Vector3d::UnitX();
+    const double a = opt.present_tilt;
+    const Eigen::Vector3d x = std::cos(a) * z + std::sin(a) * dir;
+    const Eigen::Vector3d e1 = -std::sin(a) * z + std::cos(a) * dir;
+    const Eigen::Vector3d y = -e1;
+    Eigen::Matrix3d R;
+    R << x, y, x.cross(y);
+    // Beside the mandrel, towards the arm's base, so that the table is behind the needle.
+    const Eigen::Vector3d sew = T_c_sew().translation();
+    Eigen::Vector3d side = cell.camera.T_w_c.inverse() * cell.arms[arm].T_w_base.translation() - sew;
+    side.z() = 0;
+    side = side.norm() > 1e-6 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d::UnitY();
+    (void)T_c_d;
+    return geom::makePose(R, sew + opt.present_offset * side - opt.present_lift * z);
+  }
+
+  // The grip a primitive executes with: detected (Full: the driver presents the needle to
+  // the camera, then goes back to `resume`) or the program's (the other modes).
+  geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when) {
+    if (opt.mode != ExecMode::Full) return expected;
+    const std::optional<geom::Pose> seen = seenTool(driver);
+    if (!seen) requireTracking(driver);
+    transitToTool(driver, presentation(driver, seen.value_or(geom::Pose::Identity())), nullptr, 3 * prog.tolerances.servo_position,
+                  3 * prog.tolerances.servo_rotation);
+    const std::optional<geom::Pose> T = detectGrip(driver, expected, after_primitive);
+    if (!T)
+      throw AttemptFailed{ExecFailure::NeedleNotFound,
+                          fmt::format("{}: no needle detected in driver {}'s jaws", when, nameOf(driver))};
+    const geom::PoseError e = geom::poseError(*T, expected);
+    if (e.translation > prog.tolerances.needle_position || e.rotation > prog.tolerances.needle_rotation)
+      throw AttemptFailed{ExecFailure::NeedleOffGrip,
+                          fmt::format("{}: the needle in driver {} is {:.2f} mm, {:.1f} deg from the expected grip "
+                                      "(tolerance {:.2f} mm, {:.1f} deg)",
+                                      when, nameOf(driver), 1e3 * e.translation, e.rotation * kDeg,
+                                      1e3 * prog.tolerances.needle_position, prog.tolerances.needle_rotation * kDeg)};
+    return *T;
+  }
+
+  geom::Pose T_c_sew() const { return prog.cell.T_c_sew; }
+
+  // 1. Delivery (eq. 8). Returns the measured slot pose T_c_si.
+  geom::Pose deliver(const program::Stitch& st) {
+    if (!st.q_path.empty()) {
+      for (std::size_t k = 1; k < st.q_path.size(); ++k) {
+        commandJoints(kC, st.q_path[k], st.t[k] - st.t[k - 1]);
+        tick(now() + (st.t[k] - st.t[k - 1]));
+      }
+    }
+    transit(kC, st.q_C);
+    if (!use_vision) return T_c_sew();
+    const geom::Pose T_c_m_target = st.T_c_m;
+    settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
+           ExecFailure::DeliveryNotConverged);
+    const geom::Pose T_c_m = *seenTool(kC);
+    const geom::Pose T_c_si = T_c_m * st.T_m_s;
+    const geom::PoseError e = geom::poseError(T_c_si, T_c_sew());
+    rec->delivery_position_error = e.translation;
+    rec->delivery_rotation_error = e.rotation;
+    return T_c_si;
+  }
+
+  geom::Pose backedOff(const geom::Pose& T_c_d) const {
+    geom::Pose T = T_c_d;
+    T.translation() -= opt.approach_distance * T_c_d.linear().col(0);
+    return T;
+  }
+
+  // A servoed straight-line approach of a driver from its current target to T_c_d.
+  void approach(int arm, const geom::Pose& from, const geom::Pose& to) {
+    if (!use_vision) return;
+    const double t0 = now();
+    for (double t = opt.control_period; t < opt.approach_time + 1e-9; t += opt.control_period) {
+      commandTool(arm, geom::interpolate(from, to, t / opt.approach_time), opt.control_period);
+      tick(t0 + t);
+    }
+    settle(arm, to, prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+  }
+
+  void attempt(const program::Stitch& st) {
+    const auto& P = prog.cycle;
+    // 1. Slot delivery.
+    const geom::Pose T_c_si = deliver(st);
+    if (use_vision) wait(opt.vision_warmup);
+
+    // 2. P1: the needle in A, in the slot frame.
+    geom::Pose T_dA_n = P[0].T_d_n;
+    const geom::Pose T_c_n_P1_start = T_c_si * P[0].T_frame_tool.front();
+    if (opt.mode == ExecMode::Replay) {
+      transit(kA, P[0].q_nominal.front());
+    } else {
+      transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), 3 * prog.tolerances.servo_position,
+                    3 * prog.tolerances.servo_rotation);
+      if (opt.mode == ExecMode::Full) {
+        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1");
+        transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
+                      prog.tolerances.servo_rotation);
+      }
+    }
+    const geom::Pose T_c_n0 = T_c_n_P1_start;  // the needle at the cycle's start, as executed
+    // B waits open, backed off from P2's start.
+    if (jawState(kB) != cell::JawState::Open) jaw(kB, false);
+    const geom::Pose T_c_dB_P2 = T_c_si * P[1].T_frame_tool.front();
+    if (opt.mode == ExecMode::Replay)
+      transit(kB, P[1].q_nominal.front());
+    else
+      transitToTool(kB, backedOff(T_c_dB_P2), &P[1].q_nominal.front(), 3 * prog.tolerances.servo_position,
+                    3 * prog.tolerances.servo_rotation);
+    follow(kA, P[0], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
+
+    // 3. B grasps, P2 (driver B in the slot frame), A opens and backs off, P3.
+    approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
+    jaw(kB, true);
+    follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
+    jaw(kA, false);
+    geom::Pose T_c_dA_release = use_vision ? seenTool(kA).value_or(T_c_si) : T_c_si;
+    if (use_vision) {
+      const geom::Pose away = backedOff(T_c_dA_release);
+      approach(kA, T_c_dA_release, away);
+    }
+    // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
+    const geom::Pose T_dB_n = P[2].T_d_n;
+    follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); });
+
+    // 4. P4: driver A in the needle frame (the needle held by B, as seen now).
+    geom::Pose T_c_n_P4 = T_c_si * P[2].T_frame_tool.back();
+    if (use_vision) {
+      const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
+      if (opt.mode == ExecMode::Full) {
+        const geom::Pose g = grip(kB, P[2].T_d_n, 3, "after P3 (hand-over to B)");
+        // Back to where P3 ended; the needle there is B's pose times the detected grip.
+        transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), prog.tolerances.servo_position,
+                      prog.tolerances.servo_rotation);
+        T_c_n_P4 = *seenTool(kB) * g;
+      } else {
+        T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
+      }
+    }
+    const geom::Pose T_c_dA_P4 = T_c_n_P4 * P[3].T_frame_tool.front();
+    if (opt.mode == ExecMode::Replay)
+      transit(kA, P[3].q_nominal.front());
+    else {
+      transitToTool(kA, backedOff(T_c_dA_P4), &P[3].q_nominal.front(), 3 * prog.tolerances.servo_position,
+                    3 * prog.tolerances.servo_rotation);
+      approach(kA, backedOff(T_c_dA_P4), T_c_dA_P4);
+    }
+    follow(kA, P[3], [&](const geom::Pose& T_n_dA) { return geom::Pose(T_c_n_P4 * T_n_dA); });
+    jaw(kA, true);
+    jaw(kB, false);
+    if (use_vision) {
+      const geom::Pose T_c_dB = seenTool(kB).value_or(T_c_dB_P2);
+      approach(kB, T_c_dB, backedOff(T_c_dB));
+    }
+    const geom::Pose T_c_dA_P4_end = seenTool(kA).value_or(T_c_n_P4 * P[3].T_frame_tool.back());
+    const geom::Pose T_dA_n5 = grip(kA, P[4].T_d_n, 4, "after P4 (hand-over to A)");
+    if (opt.mode == ExecMode::Full) {
+      // P5 starts where the needle was handed over, with the detected grip.
+      const geom::Pose T_c_n_P5 = T_c_n0 * P[4].T_frame_tool.front();
+      transitToTool(kA, T_c_n_P5 * T_dA_n5.inverse(), &P[3].q_nominal.back(), prog.tolerances.servo_position,
+                    prog.tolerances.servo_rotation);
+    }
+    (void)T_c_dA_P4_end;
+    follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); });
+
+    // 5. Tension.
+    tension(T_c_si, T_c_n0 * P[4].T_frame_tool.back() * T_dA_n5.inverse());
+    rec->completed = true;
+  }
+
+  void tension(const geom::Pose& T_c_si, const geom::Pose& T_c_dA_start) {
+    const program::TensionStep& ts = prog.tension;
+    const Eigen::Vector3d dir_c = T_c_si.linear() * ts.direction_s;
+    const double T = ts.max_travel / ts.speed;
+    const double t0 = now();
+    for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
+      geom::Pose target = T_c_dA_start;
+      target.pretranslate(dir_c * ts.speed * t);
+      if (opt.mode == ExecMode::Replay) {
+        const Eigen::VectorXd q = seed(kA);
+        // Replay has no camera: the pull is made in the nominal base frame.
+        commandTool(kA, target, opt.control_period, &q);
+      } else {
+        commandTool(kA, target, opt.control_period);
+      }
+      tick(t0 + t);
+      cell::Wrench w;
+      check(drv.force_sensor->read(w));
+      const double f = w.force.norm();
+      rec->tension_force = f;
+      rec->tension_travel = ts.speed * t;
+      if (f > ts.force_limit)
+        throw AttemptFailed{ExecFailure::TensionOutOfRange,
+                            fmt::format("thread tension {:.2f} N above the limit {:.2f} N after {:.1f} mm", f,
+                                        ts.force_limit, 1e3 * ts.speed * t)};
+      if (f >= ts.threshold) return;
+    }
+    throw AttemptFailed{ExecFailure::TensionOutOfRange,
+                        fmt::format("thread tension {:.2f} N below the threshold {:.2f} N after the maximum travel "
+                                    "{:.1f} mm",
+                                    rec->tension_force, ts.threshold, 1e3 * ts.max_travel)};
+  }
+
+  // The cycle's initial state: B open and home, A holding the needle at its home.
+  void restore() {
+    if (jawState(kB) != cell::JawState::Open) {
+      if (jawState(kA) != cell::JawState::Closed) jaw(kA, true);
+      jaw(kB, false);
+    }
+    if (jawState(kA) != cell::JawState::Closed) jaw(kA, true);
+    if (use_vision) {
+      const geom::Pose T_c_dB = seenTool(kB).value_or(geom::Pose::Identity());
+      if (seenTool(kB)) approach(kB, T_c_dB, backedOff(T_c_dB));
+    }
+    transit(kB, cell.arms[kB].q_home);
+    if (opt.mode == ExecMode::Full) {
+      // The needle must still be in A.
+      if (const auto seen = seenTool(kA))
+        transitToTool(kA, presentation(kA, *seen), nullptr, 3 * prog.tolerances.servo_position,
+                      3 * prog.tolerances.servo_rotation);
+      if (!detectGrip(kA, prog.cycle[0].T_d_n, 0))
+        throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
+      rec->grips.pop_back();
+    }
+    transit(kA, cell.arms[kA].q_home);
+  }
+
+  void stopArms() {
+    for (int i = 0; i < 3; ++i) {
+      cell::ArmState s;
+      if (drv.arms[i]->state(s).ok()) drv.arms[i]->commandJoints(s.q, opt.control_period);
+    }
+  }
+
+  RunSummary run(std::size_t first, const RunCallbacks& callbacks) {
+    cb = &callbacks;
+    RunSummary summary;
+    for (int i = 0; i < 3; ++i) check(drv.arms[i]->state(state[i]));
+    for (std::size_t s = first; s < prog.stitches.size(); ++s) {
+      const program::Stitch& st = prog.stitches[s];
+      StitchOutcome out;
+      out.stitch = st.index;
+      out.slot = st.slot;
+      bool done = false, stop = false, abort = false;
+      for (int a = 0; a <= prog.recovery.retries && !done && !stop && !abort; ++a) {
+        AttemptRecord r;
+        r.stitch = st.index;
+        r.slot = st.slot;
+        r.attempt = a;
+        rec = &r;
+        r.t_begin = now();
+        try {
+          attempt(st);
+          done = true;
+        } catch (const AttemptFailed& f) {
+          r.failure = f.failure;
+          r.message = f.message;
+          if (f.failure == ExecFailure::Interrupted) stop = true;
+        }
+        r.t_end = now();
+        if (callbacks.scorer) r.score = callbacks.scorer->score(st, r.t_begin, r.t_end);
+        if (!done && !stop) {
+          try {
+            restore();
+          } catch (const Unrecoverable& u) {
+            abort = true;
+            summary.message = fmt::format("stitch {} (slot {}): {}", st.index, st.slot, u.message);
+          } catch (const AttemptFailed& f) {
+            abort = true;
+            if (f.failure == ExecFailure::Interrupted) stop = true;
+            summary.message = fmt::format("stitch {} (slot {}): restoring the initial state failed: {}", st.index,
+                                          st.slot, f.message);
+          }
+        }
+        rec = nullptr;
+        if (stop) {
+          stopArms();
+          summary.status = RunSummary::Status::Interrupted;
+          summary.message = fmt::format("interrupted during stitch {} (slot {})", st.index, st.slot);
+          // The unfinished stitch is neither journaled nor reported: a resumed run sews it.
+          return summary;
+        }
+        out.attempts.push_back(r);
+        if (callbacks.attempt_finished) callbacks.attempt_finished(r);
+      }
+      if (done) {
+        out.result = StitchOutcome::Result::Done;
+      } else if (abort || prog.recovery.on_failure == program::RecoveryPolicy::OnFailure::Abort) {
+        out.result = StitchOutcome::Result::Aborted;
+        if (summary.message.empty())
+          summary.message = fmt::format("stitch {} (slot {}) failed {} time(s); the recovery policy aborts", st.index,
+                                        st.slot, out.attempts.size());
+        abort = true;
+      } else {
+        out.result = StitchOutcome::Result::Skipped;
+      }
+      summary.stitches.push_back(out);
+      if (callbacks.stitch_finished) callbacks.stitch_finished(out);
+      if (abort) {
+        stopArms();
+        summary.status = RunSummary::Status::Aborted;
+        return summary;
+      }
+      // Next stitch: A back to its home with the needle (P5 ended at the cycle's start).
+      try {
+        AttemptRecord dummy;
+        rec = &dummy;
+        transit(kA, cell.arms[kA].q_home);
+        rec = nullptr;
+      } catch (const AttemptFailed& f) {
+        rec = nullptr;
+        summary.status = f.failure == ExecFailure::Interrupted ? RunSummary::Status::Interrupted : RunSummary::Status::Aborted;
+        summary.message = f.message;
+        stopArms();
+        return summary;
+      }
+    }
+    return summary;
+  }
+};
+
+Executor::Executor(const program::Program& program, const cell::CellConfig& cell, cell::Drivers& drivers,
+                   ExecOptions options)
+    : impl_(std::make_unique<Impl>(program, cell, drivers, std::move(options))) {}
+Executor::~Executor() = default;
+
+RunSummary Executor::run(std::size_t first, const RunCallbacks& callbacks) { return impl_->run(first, callbacks); }
+
+}  // namespace stentsew::exec

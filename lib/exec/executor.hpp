@@ -1,0 +1,114 @@
+#pragma once
+// The executor: sews a stitch program on a cell through lib/cell's interfaces (drivers and
+// camera only; it never sees a simulator's ground truth).
+//
+// One stitch attempt (the paper's Section III-C, Table I, eqs. 7-10):
+//  1. Delivery: robot C follows the plan's joint path to the slot's configuration, then
+//     look-and-move on the mandrel adaptor until the slot is seen at the sewing pose,
+//     T_c_m* = T_c_s0 * inverse(T_m_si) (eq. 8), within the delivery tolerance.
+//  2. The needle in A: A goes to the start of P1, the needle is detected in its jaws
+//     (T_dA_n); P1 (the needle in the slot frame) is executed as the driver's pose
+//     T_c_dA* = T_c_si * T_s0_n(t) * inverse(T_dA_n) (eqs. 9, 10), with T_c_si the measured
+//     slot; meanwhile B waits, open, backed off from P2's start.
+//  3. B approaches and closes (Table I: after P1); P2 (driver B in the slot frame); A opens
+//     and backs off; the needle is detected in B (T_dB_n); P3 (the needle in the slot frame,
+//     held by B, eq. 9 with B's detected grip).
+//  4. The needle frame n is taken from B's grip as seen at the end of P3; A approaches and
+//     follows P4 (driver A in n) and closes; B opens and backs off; the needle is detected
+//     in A; P5 (the needle in n0, the needle as seen at the start of P1).
+//  5. Tension: A pulls along the thread direction until the force sensor reads the
+//     threshold (at most max_travel; above force_limit is a failure).
+// Every servoed motion runs at the control period: the reference sampled at the elapsed
+// (R-scaled) time, mapped through the frames as measured, converted to the flange by the
+// arm's hand-eye correction (hand_eye_correction.hpp, updated at every camera frame from
+// the Kalman-filtered adaptor pose paired with the joints at the exposure time), solved by
+// IK near the previous command and streamed as joint set-points. At each primitive's end
+// the driver is held until it is seen within the servo tolerance.
+//
+// Failures the executor can see (attempt.hpp) end the attempt; the cycle's initial state
+// is restored (B opens and goes home, A - holding the needle, as verified by detecting it -
+// returns to its start) and the attempt is retried up to the program's recovery.retries,
+// then the stitch is skipped or the run aborted (recovery.on_failure). A needle that no
+// driver holds cannot be restored: the run aborts.
+//
+// Modes (the ablations of issue 6): Full; NoNeedleDetection (servoing on the markers, the
+// program's nominal grips instead of detected ones); Replay (record-and-replay: the
+// compiled nominal joint paths, no camera at all).
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cell/cell_config.hpp"
+#include "cell/drivers.hpp"
+#include "exec/attempt.hpp"
+#include "exec/cell_vision.hpp"
+#include "program/program.hpp"
+
+namespace stentsew::exec {
+
+enum class ExecMode { Full, NoNeedleDetection, Replay };
+const char* toString(ExecMode m);
+std::optional<ExecMode> parseExecMode(const std::string& s);
+
+struct ExecOptions {
+  ExecMode mode = ExecMode::Full;
+  double control_period = 0.02;     // s, set-points streamed to the arms
+  double settle_timeout = 2.0;      // s to converge at a primitive's end or a delivery
+  double transit_speed = 0.6;       // rad/s, joint-space moves between references
+  double min_transit = 0.5;         // s, shortest transit
+  double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
+  double approach_time = 1.0;       // s
+  double vision_warmup = 0.5;       // s of frames before the first servoed motion
+  int needle_frames = 3;            // frames whose detections are combined (median)
+  double correction_min_gain = 0.2;
+  double jaw_timeout = 1.0;         // s for a jaw to report Closed / Open
+  // Needle detection: the driver shows the needle to the camera (Executor::Impl::presentation).
+  double present_tilt = 35 * M_PI / 180;  // rad, jaw axis from the optical axis
+  double present_lift = 0.03;             // m towards the camera from the sewing pose
+  double present_offset = 0.045;          // m sideways from the sewing pose, towards the arm
+  vision::JawModel jaws;
+  CellVisionOptions vision;
+};
+
+// Ground truth for the report, supplied by the cell's owner (e.g. the simulator); the
+// executor calls it after every attempt with the attempt's time window and never looks at
+// what it returns.
+class AttemptScorer {
+ public:
+  virtual ~AttemptScorer() = default;
+  virtual std::optional<AttemptScore> score(const program::Stitch& stitch, double t_begin, double t_end) = 0;
+};
+
+struct RunCallbacks {
+  std::function<bool()> stop_requested;                       // polled every control period
+  std::function<void(const StitchOutcome&)> stitch_finished;  // e.g. the journal
+  std::function<void(const AttemptRecord&)> attempt_finished; // e.g. progress
+  AttemptScorer* scorer = nullptr;
+};
+
+struct RunSummary {
+  enum class Status { Completed, Aborted, Interrupted } status = Status::Completed;
+  std::string message;
+  std::vector<StitchOutcome> stitches;  // this run's, in order
+};
+const char* toString(RunSummary::Status s);
+
+class Executor {
+ public:
+  // Preconditions: the program was read and its digests checked against `cell`; the drivers
+  // are the cell's (camera present unless mode == Replay).
+  Executor(const program::Program& program, const cell::CellConfig& cell, cell::Drivers& drivers,
+           ExecOptions options = {});
+  ~Executor();
+  // Sews the program's stitches from `first` (0-based, in sewing order) to the end.
+  RunSummary run(std::size_t first, const RunCallbacks& callbacks);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stentsew::exec

@@ -1,0 +1,23 @@
+#include "exec/hand_eye_correction.hpp"
+
+#include <algorithm>
+
+namespace stentsew::exec {
+
+void HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
+                                       const geom::Pose& T_ee_b) {
+  const geom::Pose sample = T_c_b_seen * (T_c_r_ * T_r_ee * T_ee_b).inverse();
+  ++samples_;
+  const double gain = std::max(1.0 / samples_, min_gain_);
+  E_ = samples_ == 1 ? sample : geom::interpolate(E_, sample, gain);
+}
+
+geom::Pose HandEyeCorrection::flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const {
+  return (E_ * T_c_r_).inverse() * T_c_x * T_ee_x.inverse();
+}
+
+geom::Pose HandEyeCorrection::predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
+  return E_ * T_c_r_ * T_r_ee * T_ee_x;
+}
+
+}  // namespace stentsew::exec

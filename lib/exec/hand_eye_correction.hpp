@@ -1,0 +1,46 @@
+#pragma once
+// The residual hand-eye error of one arm as the camera sees it, and the look-and-move step
+// that removes it (the paper's eqs. 8 and 10).
+//
+// The cell file puts the arm's base at T_c_r = inverse(T_w_c) * T_w_base in the camera; the
+// true base differs by the hand-eye calibration error, so a body b rigid on the flange
+// (T_ee_b) is seen at
+//   T_c_b_seen = E * T_c_r * T_r_ee(q) * T_ee_b,
+// with E (a pose in c) constant for a rigid base error. Every camera frame in which the
+// body is found gives a sample E_k = T_c_b_seen(t_e) * inverse(T_c_r * T_r_ee(q(t_e)) * T_ee_b),
+// with q taken at the frame's exposure time t_e (the latency compensation); E is their
+// running mean (gain 1/n, never below min_gain, so a changing error is followed).
+// Commanding a frame x rigid on the flange (T_ee_x) to T_c_x* then means commanding
+//   T_r_ee* = inverse(E * T_c_r) * T_c_x* * inverse(T_ee_x),
+// i.e. the error between where x is seen and where it must be, mapped to the flange and
+// applied at the camera rate. Frames: c camera, r the arm's nominal base, ee flange.
+#include "geom/pose.hpp"
+
+namespace stentsew::exec {
+
+class HandEyeCorrection {
+ public:
+  HandEyeCorrection() = default;
+  HandEyeCorrection(const geom::Pose& T_c_r_nominal, double min_gain)
+      : T_c_r_(T_c_r_nominal), min_gain_(min_gain) {}
+
+  // One observation: the body seen at T_c_b_seen while the flange was at T_r_ee (nominal
+  // FK of the measured joints at the exposure time).
+  void addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b);
+  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; }
+
+  int samples() const { return samples_; }
+  const geom::Pose& E() const { return E_; }
+  // The flange pose in r that puts x (T_ee_x on the flange) at T_c_x in the camera.
+  geom::Pose flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const;
+  // Where x is predicted in the camera for a flange pose (the model with the correction).
+  geom::Pose predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
+
+ private:
+  geom::Pose T_c_r_ = geom::Pose::Identity();
+  geom::Pose E_ = geom::Pose::Identity();
+  double min_gain_ = 0.2;
+  int samples_ = 0;
+};
+
+}  // namespace stentsew::exec

@@ -1,0 +1,166 @@
+// stentsew run end to end on the built-in simulated cell: design A -> plan -> learn the
+// shipped demonstrations -> compile -> run. Record-and-replay mode (no camera, so no
+// rendering) keeps these tests fast; they check the journal, --resume after an interruption,
+// the report's files and every kind of bad input. Closed-loop sewing is measured by the
+// experiments in tests/bench/.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "exec/io.hpp"
+#include "support/run_cli.hpp"
+#include "support/shapes.hpp"
+
+namespace stentsew::exec {
+namespace {
+
+using testing::runCli;
+using testing::slurp;
+
+struct Fixture {
+  std::string dir, program;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.dir = testing::tempDir("run_cli");
+    const std::string src = STENTSEW_SOURCE_DIR;
+    auto check = [&](const std::string& args) {
+      const auto r = runCli(args + " --quiet", x.dir);
+      if (r.code != 0) throw std::runtime_error(args + ": " + r.err);
+    };
+    check("design '" + src + "/designs/A.yaml' -o '" + x.dir + "/A.stl'");
+    check("plan '" + x.dir + "/A.stl' -o '" + x.dir + "/A.plan.yaml'");
+    check("learn '" + src + "/demos' -o '" + x.dir + "/primitives.yaml'");
+    x.program = x.dir + "/A.program.yaml";
+    check("compile '" + x.dir + "/A.plan.yaml' '" + x.dir + "/primitives.yaml' -o '" + x.program + "'");
+    return x;
+  }();
+  return f;
+}
+
+std::string fresh(const std::string& name) {
+  const std::string d = fixture().dir + "/" + name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+TEST(RunCli, ReplayWritesJournalAndReportAndResumes) {
+  const Fixture& f = fixture();
+  const std::string dir = fresh("replay");
+  auto r = runCli("run '" + f.program + "' --mode replay --stitches 2 --seed 3 --report '" + dir + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("stitch 1/2 (slot"), std::string::npos) << r.out;
+  const Journal j = readJournal(dir + "/journal.yaml");
+  ASSERT_EQ(j.stitches.size(), 2u);
+  EXPECT_EQ(j.stitches[0].stitch, 0);
+  EXPECT_EQ(j.stitches[1].stitch, 1);
+  const std::string first = slurp(dir + "/journal.yaml");
+  // The report: one entry per attempt, scored by the simulator.
+  const YAML::Node rep = YAML::LoadFile(dir + "/report.yaml");
+  EXPECT_EQ(rep["stentsew"].as<std::string>(), "report/1");
+  EXPECT_EQ(rep["mode"].as<std::string>(), "replay");
+  int attempts = 0;
+  for (const auto& s : j.stitches) attempts += static_cast<int>(s.attempts.size());
+  EXPECT_EQ(static_cast<int>(rep["attempts"].size()), attempts);
+  for (const auto& a : rep["attempts"]) {
+    EXPECT_TRUE(a["success"].IsDefined());
+    EXPECT_TRUE(a["cause"].IsDefined());
+    EXPECT_GE(a["stitch_size"].as<double>(), 0.0);
+  }
+  EXPECT_EQ(lines(slurp(dir + "/report.csv")), attempts + 1);
+  EXPECT_EQ(slurp(dir + "/stitch_sizes.svg").rfind("<svg", 0), 0u);
+  // A second run into the same journal must say --resume.
+  r = runCli("run '" + f.program + "' --mode replay --stitches 1 --report '" + dir + "'", dir);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  // --resume continues with the third stitch; the finished ones are neither repeated nor rewritten.
+  r = runCli("run '" + f.program + "' --mode replay --stitches 1 --resume '" + dir + "/journal.yaml' --report '" + dir + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("stitch 1/"), std::string::npos) << r.out;
+  const std::string after = slurp(dir + "/journal.yaml");
+  EXPECT_EQ(after.substr(0, first.size()), first);
+  const Journal j2 = readJournal(dir + "/journal.yaml");
+  ASSERT_EQ(j2.stitches.size(), 3u);
+  EXPECT_EQ(j2.stitches[2].stitch, 2);
+  EXPECT_EQ(YAML::LoadFile(dir + "/report.yaml")["totals"]["stitches"].as<int>(), 3);
+}
+
+TEST(RunCli, AnInterruptedRunLosesNoFinishedStitchAndResumes) {
+  const Fixture& f = fixture();
+  const std::string dir = fresh("interrupt");
+  // SIGTERM once the first stitch is in the journal, during an eight-stitch run.
+  const std::string script = dir + "/interrupt.sh";
+  std::ofstream(script) << "'" << STENTSEW_BINARY << "' run '" << f.program << "' --mode replay --stitches 8 --journal '"
+                        << dir << "/j.yaml' > '" << dir << "/out' 2> '" << dir << "/err' &\n"
+                        << "pid=$!\nj='" << dir << "/j.yaml'\n"
+                        << "while [ \"$(cat \"$j\" 2>/dev/null | wc -l)\" -lt 4 ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done\n"
+                        << "kill -TERM $pid\nwait $pid\n";
+  const int status = std::system(("bash '" + script + "'").c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const Journal j = readJournal(dir + "/j.yaml");
+  ASSERT_GE(j.stitches.size(), 1u);
+  ASSERT_LT(j.stitches.size(), 8u) << "the run ended before the signal";
+  EXPECT_EQ(code, 4) << slurp(dir + "/err");
+  EXPECT_NE(slurp(dir + "/err").find("--resume"), std::string::npos) << slurp(dir + "/err");
+  EXPECT_TRUE(j.warnings.empty());
+  const std::size_t done = j.stitches.size();
+  for (std::size_t i = 0; i < done; ++i) EXPECT_EQ(j.stitches[i].stitch, static_cast<int>(i));
+  const auto r = runCli("run '" + f.program + "' --mode replay --stitches 1 --resume '" + dir + "/j.yaml'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Journal j2 = readJournal(dir + "/j.yaml");
+  ASSERT_EQ(j2.stitches.size(), done + 1);
+  EXPECT_EQ(j2.stitches.back().stitch, static_cast<int>(done));
+}
+
+TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
+  const Fixture& f = fixture();
+  const std::string dir = fresh("bad");
+  const std::string src = STENTSEW_SOURCE_DIR;
+  // A cell that differs from the one the program was compiled with.
+  std::string cell = slurp(src + "/share/cell/default.yaml");
+  const std::string cell_other = dir + "/cell_other.yaml", cell_drivers = dir + "/cell_drivers.yaml";
+  {
+    std::string c = cell;
+    c.replace(c.find("tension_threshold: 2.0"), 22, "tension_threshold: 2.5");
+    std::ofstream(cell_other) << c;
+    std::string d = cell;
+    d.replace(d.find("drivers: sim"), 12, "drivers: kuka-fri");
+    std::ofstream(cell_drivers) << d;
+  }
+  // Relative robot/camera paths resolve against the cell file: link share's folders in.
+  if (!std::filesystem::exists(dir + "/../robots"))
+    std::filesystem::create_directory_symlink(src + "/share/robots", dir + "/../robots");
+  std::filesystem::create_directory_symlink(src + "/share/cell/camera", dir + "/camera");
+  std::ofstream(dir + "/other.journal.yaml") << "stentsew: journal/1\nprogram: {file: X, sha256: 00}\nstitches:\n";
+  struct Case {
+    std::string name, args;
+    int code;
+    std::string expect;
+  } cases[] = {
+      {"missing program", "run '" + dir + "/none.yaml'", 3, "none.yaml"},
+      {"not a program", "run '" + src + "/designs/A.yaml' --mode replay", 3, "A.yaml"},
+      {"other cell", "run '" + f.program + "' --cell '" + cell_other + "' --mode replay", 3, "sha256"},
+      {"unknown drivers", "run '" + f.program + "' --cell '" + cell_drivers + "' --mode replay", 3, "kuka-fri"},
+      {"other journal", "run '" + f.program + "' --mode replay --resume '" + dir + "/other.journal.yaml'", 3,
+       "another program"},
+      {"bad mode", "run '" + f.program + "' --mode dance", 2, "mode"},
+      {"bad truth", "run '" + f.program + "' --mode replay --truth '" + dir + "/none.truth.yaml'", 3, "none.truth.yaml"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runCli(c.args + " --journal '" + dir + "/" + c.name + ".j'", dir);
+    EXPECT_EQ(r.code, c.code) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find("stentsew: error:"), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + c.name + ".j")) << c.name << ": a journal was started";
+  }
+}
+
+}  // namespace
+}  // namespace stentsew::exec
