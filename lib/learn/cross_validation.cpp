@@ -26,23 +26,50 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
     throw std::invalid_argument(
         fmt::format("cross-validation: {} folds for {} samples", o.folds, N));
 
-  // One seeded shuffle; fold f holds positions [f N / F, (f + 1) N / F) of it.
+  // One seeded shuffle (of the samples, or of the groups); fold f holds positions
+  // [f M / F, (f + 1) M / F) of it, M the number of samples or groups.
+  // Rows go into the training and test matrices in the order `order`.
   std::vector<Eigen::Index> order(static_cast<std::size_t>(N));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::vector<int> fold_of(static_cast<std::size_t>(N));  // per row of X
   std::mt19937_64 rng(o.em.seed);
-  std::shuffle(order.begin(), order.end(), rng);
-  std::vector<Eigen::MatrixXd> train(static_cast<std::size_t>(o.folds)),
-      test(static_cast<std::size_t>(o.folds));
-  for (int f = 0; f < o.folds; ++f) {
-    const Eigen::Index begin = f * N / o.folds, end = (f + 1) * N / o.folds;
+  int folds = o.folds;
+  if (o.groups.empty()) {
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int f = 0; f < folds; ++f)
+      for (Eigen::Index i = f * N / folds; i < (f + 1) * N / folds; ++i)
+        fold_of[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = f;
+  } else {
+    if (static_cast<Eigen::Index>(o.groups.size()) != N)
+      throw std::invalid_argument(
+          fmt::format("cross-validation: {} group labels for {} samples", o.groups.size(), N));
+    std::vector<int> labels = o.groups;
+    std::sort(labels.begin(), labels.end());
+    labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+    const auto G = static_cast<int>(labels.size());
+    if (G < 2)
+      throw std::invalid_argument("cross-validation: folds by group need at least 2 groups");
+    folds = std::min(folds, G);
+    std::shuffle(labels.begin(), labels.end(), rng);
+    std::vector<std::pair<int, int>> fold_of_label;  // (label, fold), sorted by label
+    for (int g = 0; g < G; ++g) fold_of_label.emplace_back(labels[static_cast<std::size_t>(g)], g * folds / G);
+    std::sort(fold_of_label.begin(), fold_of_label.end());
+    for (Eigen::Index i = 0; i < N; ++i) {
+      const int label = o.groups[static_cast<std::size_t>(i)];
+      fold_of[static_cast<std::size_t>(i)] =
+          std::lower_bound(fold_of_label.begin(), fold_of_label.end(), std::pair{label, -1})->second;
+    }
+  }
+  std::vector<Eigen::MatrixXd> train(static_cast<std::size_t>(folds)), test(static_cast<std::size_t>(folds));
+  for (int f = 0; f < folds; ++f) {
+    const auto size = static_cast<Eigen::Index>(std::count(fold_of.begin(), fold_of.end(), f));
     Eigen::MatrixXd& tr = train[static_cast<std::size_t>(f)];
     Eigen::MatrixXd& te = test[static_cast<std::size_t>(f)];
-    tr.resize(N - (end - begin), D);
-    te.resize(end - begin, D);
+    tr.resize(N - size, D);
+    te.resize(size, D);
     Eigen::Index a = 0, b = 0;
-    for (Eigen::Index i = 0; i < N; ++i) {
-      const Eigen::Index row = order[static_cast<std::size_t>(i)];
-      if (i >= begin && i < end)
+    for (const Eigen::Index row : order) {
+      if (fold_of[static_cast<std::size_t>(row)] == f)
         te.row(b++) = X.row(row);
       else
         tr.row(a++) = X.row(row);
@@ -53,13 +80,13 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
   // Every job's result depends only on its K and fold, so the result does not depend on
   // the number of threads or on scheduling.
   const int nk = o.k_max - o.k_min + 1;
-  const int jobs = nk * o.folds;
+  const int jobs = nk * folds;
   std::vector<double> score(static_cast<std::size_t>(jobs));
   std::vector<char> fitted(static_cast<std::size_t>(jobs), 0), degenerate(static_cast<std::size_t>(jobs), 0);
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int j; (j = next.fetch_add(1)) < jobs;) {
-      const int K = o.k_max - j / o.folds, f = j % o.folds;
+      const int K = o.k_max - j / folds, f = j % folds;
       const auto uj = static_cast<std::size_t>(j);
       const EmResult fit = fitGmm(train[static_cast<std::size_t>(f)], K, o.em);
       degenerate[uj] = !fit.ok();
@@ -84,8 +111,8 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
     std::vector<double> scores;
     int degenerate_folds = 0;
     bool unfit = false;
-    for (int f = 0; f < o.folds; ++f) {
-      const auto uj = static_cast<std::size_t>((o.k_max - K) * o.folds + f);
+    for (int f = 0; f < folds; ++f) {
+      const auto uj = static_cast<std::size_t>((o.k_max - K) * folds + f);
       degenerate_folds += degenerate[uj];
       if (fitted[uj])
         scores.push_back(score[uj]);
@@ -116,7 +143,7 @@ CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& o) {
     return r;
   }
   r.message = fmt::format("K = {} (held-out log-likelihood {:.4f} per sample, {}-fold)", r.best_k,
-                          best, o.folds);
+                          best, folds);
   if (!degenerate_note.empty()) r.message += "; " + degenerate_note;
   if (o.refit) r.fit = fitGmm(X, r.best_k, o.em);
   return r;

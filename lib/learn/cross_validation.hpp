@@ -3,6 +3,11 @@
 // folds): for each K in [k_min, k_max] the samples are split into `folds` parts (one
 // seeded shuffle shared by all K), a GMM is fitted by EM on all parts but one and scored by
 // the mean log-likelihood per sample of the held-out part, averaged over the folds.
+// With groups (e.g. the demonstration each sample comes from), whole groups are shuffled
+// and dealt into the folds instead, so that no group is in a training and a test part at
+// once: samples of one trial are near-duplicates of each other along the trial (and DTW
+// makes trials similar), so a sample-wise split scores how well a model interpolates
+// within the training trials rather than how it predicts a new demonstration.
 // Data matrices are N x D.
 #include <Eigen/Core>
 #include <string>
@@ -19,6 +24,9 @@ struct CvOptions {
   // Worker threads for the (K, fold) fits; 0: one per hardware thread. The result is the
   // same for any number.
   int threads = 0;
+  // Optional, one label per row of X: folds by group (min(folds, number of groups) folds;
+  // fold f holds the groups at positions [f G / F, (f + 1) G / F) of the seeded shuffle).
+  std::vector<int> groups;
 };
 
 struct CvResult {
@@ -34,7 +42,8 @@ struct CvResult {
 };
 
 // Throws std::invalid_argument for an empty or non-finite X, k_min < 1, k_max < k_min,
-// folds < 2, more folds than samples or threads < 0.
+// folds < 2, more folds than samples, threads < 0, groups not one per row, or fewer than
+// 2 distinct groups.
 CvResult selectComponentCount(const Eigen::MatrixXd& X, const CvOptions& options = {});
 
 }  // namespace stentsew::learn

@@ -238,6 +238,12 @@ PrimitiveFit learnPrimitive(int index, const std::vector<demo::PrimitiveSamples>
   // 4. K by cross-validation; the final fit below.
   CvOptions cv = options.cv;
   cv.refit = false;
+  // Folds by sample, not by trial (CvOptions::groups): with a few trials whose offsets far
+  // from the fabric exceed their noise, a held-out trial lies outside every training tube,
+  // the held-out log-likelihood falls monotonically from K = 2 (measured on the shipped set
+  // and on synthesised ones), and K = 2 cannot follow the piercing (~10 deg timed error).
+  // Sample folds favour large K (they reward interpolating within the training trials),
+  // which is what the regression needs here.
   cv.k_max = std::min(cv.k_max, static_cast<int>(Z.rows()) - 1);
   if (cv.k_max < cv.k_min) {
     fit.message = fmt::format("primitive {}: {} samples are too few for K >= {}", index, Z.rows(), cv.k_min);

@@ -121,6 +121,63 @@ TEST(CrossValidation, RejectsInvalidOptions) {
   nan(4, 1) = std::nan("");
   EXPECT_THROW(selectComponentCount(nan), std::invalid_argument);
   EXPECT_THROW(selectComponentCount(Eigen::MatrixXd(0, 2)), std::invalid_argument);
+  cv = {};
+  cv.groups.assign(29, 0);
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);  // not one per row
+  cv.groups.assign(30, 3);
+  EXPECT_THROW(selectComponentCount(X, cv), std::invalid_argument);  // one group only
+}
+
+// Folds by group on i.i.d. groups (labels unrelated to the data) still pick the true K.
+TEST(CrossValidation, FoldsByRandomGroupsPickTheTrueComponentCount) {
+  for (int true_k : {3, 5}) {
+    std::mt19937_64 rng(700 + true_k);
+    testing::RandomMixtureOptions o;
+    o.K = true_k;
+    const Gmm truth = testing::randomMixture(rng, o);
+    const auto sample = testing::sampleMixture(truth, 1000, rng);
+    CvOptions cv;
+    cv.k_max = true_k + 3;
+    cv.em.restarts = 3;
+    std::uniform_int_distribution<int> label(0, 9);
+    for (Eigen::Index i = 0; i < sample.X.rows(); ++i) cv.groups.push_back(label(rng));
+    const CvResult r = selectComponentCount(sample.X, cv);
+    EXPECT_EQ(r.best_k, true_k) << r.message;
+    EXPECT_NE(r.message.find("5-fold"), std::string::npos) << r.message;
+  }
+}
+
+// Trials as groups: 6 "trials", each a thin tube (noise 0.01) along the same 1-D path, offset
+// from each other by 0.3 per axis. Sample-wise folds hold out samples whose near-duplicates
+// (neighbours along their own tube) are in training, and reward modelling each tube (a large
+// K); trial-wise folds score a held-out trial, which lies in none of the training tubes, and
+// prefer the broad model (a small K): the held-out score of a new trial is far lower.
+TEST(CrossValidation, FoldsByTrialDoNotRewardModellingEachTrial) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  const int trials = 6, per_trial = 100;
+  Eigen::MatrixXd X(trials * per_trial, 3);
+  std::vector<int> trial_of_row;
+  for (int tr = 0; tr < trials; ++tr) {
+    const Eigen::Vector2d offset(0.3 * g(rng), 0.3 * g(rng));
+    for (int j = 0; j < per_trial; ++j) {
+      const double t = static_cast<double>(j) / (per_trial - 1);
+      X.row(tr * per_trial + j) << t, t + offset[0] + 0.01 * g(rng), offset[1] + 0.01 * g(rng);
+      trial_of_row.push_back(tr);
+    }
+  }
+  CvOptions by_sample;
+  by_sample.k_max = 8;
+  CvOptions by_trial = by_sample;
+  by_trial.groups = trial_of_row;
+  const CvResult s = selectComponentCount(X, by_sample);
+  const CvResult t = selectComponentCount(X, by_trial);
+  EXPECT_GE(s.best_k, 6) << s.message;  // at least one component per tube
+  EXPECT_LT(t.best_k, s.best_k) << t.message;
+  const auto best = [](const CvResult& r) {
+    return *std::max_element(r.held_out_log_likelihood.begin(), r.held_out_log_likelihood.end());
+  };
+  EXPECT_LT(best(t), best(s) - 1.0);
 }
 
 }  // namespace
