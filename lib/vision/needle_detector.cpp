@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlopt.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 
 namespace stentsew::vision {
@@ -53,6 +54,8 @@ struct ViewData {
   const NeedleView* view = nullptr;
   cv::Rect roi;
   cv::Mat coarse, fine;  // blurred responses on the ROI
+  cv::Mat grey;          // CV_32FC1 image crop: the ROI and a border, for the centreline fit
+  cv::Point grey_origin; // its top-left pixel in the image
   Vector3d camera_in_d;
   double mean = 0, stddev = 0;
   double nominal_length = 0;  // px, the projected arc at the nominal grip
@@ -115,6 +118,28 @@ double bilinear(const cv::Mat& m, double x, double y) {
   const float* r0 = m.ptr<float>(iy);
   const float* r1 = m.ptr<float>(iy + 1);
   return (1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) + fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]);
+}
+
+// Keys' cubic convolution (a = -0.5) of a CV_32FC1 map at (x, y); 0 outside.
+double bicubic(const cv::Mat& m, double x, double y) {
+  if (!(x >= 1 && y >= 1 && x <= m.cols - 3 && y <= m.rows - 3)) return bilinear(m, x, y);
+  const int ix = static_cast<int>(x), iy = static_cast<int>(y);
+  const auto weights = [](double t, double* w) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = -0.5 * t3 + t2 - 0.5 * t;
+    w[1] = 1.5 * t3 - 2.5 * t2 + 1;
+    w[2] = -1.5 * t3 + 2 * t2 + 0.5 * t;
+    w[3] = 0.5 * t3 - 0.5 * t2;
+  };
+  double wx[4], wy[4];
+  weights(x - ix, wx);
+  weights(y - iy, wy);
+  double sum = 0;
+  for (int j = 0; j < 4; ++j) {
+    const float* row = m.ptr<float>(iy - 1 + j) + ix - 1;
+    sum += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
+  }
+  return sum;
 }
 
 struct Scorer {
@@ -211,6 +236,16 @@ std::vector<ViewData> prepareViews(const std::vector<NeedleView>& views, const N
                                           d.roi.width * up, d.roi.height * up), f);
     }
     d.up = up;
+    {
+      const int border = 8;
+      const cv::Rect crop = cv::Rect(d.roi.x - border, d.roi.y - border, d.roi.width + 2 * border,
+                                     d.roi.height + 2 * border) &
+                            cv::Rect(0, 0, v.image.cols, v.image.rows);
+      cv::Mat g = v.image(crop);
+      if (g.type() == CV_8UC3) cv::cvtColor(g, g, cv::COLOR_BGR2GRAY);
+      g.convertTo(d.grey, CV_32F);
+      d.grey_origin = crop.tl();
+    }
     cv::GaussianBlur(response, d.coarse, cv::Size(0, 0), opt.coarse_blur * up);
     if (opt.fine_blur > 0)
       cv::GaussianBlur(response, d.fine, cv::Size(0, 0), opt.fine_blur * up);
@@ -244,6 +279,150 @@ DriverSolid driverSolid(const JawModel& jaws, const NeedleDetectorOptions& opt) 
   return solid;
 }
 
+
+// The grey-level profile across the wire at u along the unit normal nrm, in `views`' grey
+// crop: samples every `step` px over +-(window + pad), detrended by the line through the
+// outer 1 px at both ends. Returns the signed sub-pixel offset of the ridge's maximum within
+// +-window (a least-squares parabola over +-0.75 px around the best sample) and its contrast
+// over the baseline; nullopt when there is no interior maximum.
+struct RidgePeak {
+  double offset = 0, contrast = 0, baseline = 0;
+};
+
+std::optional<RidgePeak> ridgePeak(const ViewData& v, const Vector2d& u, const Vector2d& nrm,
+                                   double window) {
+  constexpr double step = 0.25, pad = 1.25;
+  constexpr int h = 3;  // parabola half-width in samples
+  const int m = static_cast<int>(std::ceil(window / step));
+  const int mo = m + static_cast<int>(std::ceil(pad / step));
+  double f[2 * 64 + 1];
+  if (mo > 64) return std::nullopt;
+  for (int j = -mo; j <= mo; ++j) {
+    const Vector2d q = u + (j * step) * nrm;
+    f[j + mo] = bicubic(v.grey, q.x() - v.grey_origin.x, q.y() - v.grey_origin.y);
+  }
+  const int k = static_cast<int>(std::round(1.0 / step));
+  double a0 = 0, a1 = 0, a2 = 0, c0 = 0, c1 = 0;
+  for (int j = -mo; j <= mo; ++j) {
+    if (std::abs(j) < mo - k) continue;
+    const double s = j * step;
+    a0 += 1;
+    a1 += s;
+    a2 += s * s;
+    c0 += f[j + mo];
+    c1 += s * f[j + mo];
+  }
+  const double det = a0 * a2 - a1 * a1;
+  const double slope = (a0 * c1 - a1 * c0) / det, icpt = (a2 * c0 - a1 * c1) / det;
+  for (int j = -mo; j <= mo; ++j) f[j + mo] -= icpt + slope * j * step;
+  int best = mo - m;
+  for (int j = -m; j <= m; ++j)
+    if (f[j + mo] > f[best]) best = j + mo;
+  if (best < mo - m + h || best > mo + m - h) return std::nullopt;
+  double s1 = 0, s2 = 0, s3 = 0, s4 = 0, b0 = 0, b1 = 0, b2 = 0;
+  for (int j = -h; j <= h; ++j) {
+    const double s = j * step, y = f[best + j], ss = s * s;
+    s1 += s;
+    s2 += ss;
+    s3 += ss * s;
+    s4 += ss * ss;
+    b0 += y;
+    b1 += s * y;
+    b2 += ss * y;
+  }
+  Eigen::Matrix3d A;
+  A << s4, s3, s2, s3, s2, s1, s2, s1, 2 * h + 1;
+  const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(b2, b1, b0));
+  if (!(c[0] < 0)) return std::nullopt;
+  const double off = std::clamp(-c[1] / (2 * c[0]), -h * step, h * step);
+  return RidgePeak{(best - mo) * step + off, f[best], icpt};
+}
+
+// The centreline fit (see the header): Gauss-Newton on the 4 offset parameters (in units of
+// the range) over the signed distances, along the projected arc's normal, from the model's
+// visible projected samples to the wire's grey-level ridge, in all views jointly.
+struct CentrelineFit {
+  std::array<double, 4> x{0, 0, 0, 0};
+  int visible = 0;      // visible samples over the views at x
+  int matched = 0;      // ... with a ridge within centreline_huber of the projected arc
+  double contrast = 0;  // mean ridge contrast of the matched samples, grey levels
+  bool ok = false;      // enough ridge samples at every iteration
+};
+
+CentrelineFit fitCentreline(const std::vector<ViewData>& views, const NeedleModel& needle,
+                            const DriverSolid& solid, const std::array<double, 4>& start,
+                            const NeedleDetectorOptions& opt) {
+  const geom::Pose nominal = needle.T_d_n_nominal();
+  const int n = std::max(2, opt.centreline_points);
+  constexpr double dphi = 1e-3, eps = 1e-4;
+  CentrelineFit out;
+  out.x = start;
+  out.ok = true;
+  // One pass over the samples at out.x: the normal equations and the match statistics.
+  const auto measure = [&](double window, Eigen::Matrix4d& JtJ, Eigen::Vector4d& Jte) {
+    JtJ.setZero();
+    Jte.setZero();
+    out.visible = out.matched = 0;
+    out.contrast = 0;
+    int count = 0;
+    // The pose and its forward-difference perturbations (one per parameter).
+    std::array<geom::Pose, 5> T_d_n_k;
+    for (int k = 0; k < 5; ++k) {
+      std::array<double, 4> xk = out.x;
+      if (k > 0) xk[k - 1] += eps;
+      T_d_n_k[k] = offsetPose(fromUnit(xk.data(), opt.range)) * nominal;
+    }
+    for (const ViewData& v : views) {
+      const CameraModel& cam = v.view->camera;
+      const geom::Pose T_c_n = v.view->T_c_d * T_d_n_k[0];
+      for (int i = 0; i < n; ++i) {
+        const double phi = needle.arc * (i + 0.5) / n;
+        const Vector3d p_n = needle.point(phi);
+        const Vector3d p_c = T_c_n * p_n;
+        if (p_c.z() <= 1e-3 || solid.hides(T_d_n_k[0] * p_n, v.camera_in_d)) continue;
+        ++out.visible;
+        const Vector2d u = cam.project(p_c);
+        const Vector2d t = cam.project(T_c_n * needle.point(phi + dphi)) -
+                           cam.project(T_c_n * needle.point(phi - dphi));
+        if (t.norm() < 1e-9) continue;
+        const Vector2d nrm = Vector2d(-t.y(), t.x()).normalized();
+        const std::optional<RidgePeak> peak = ridgePeak(v, u, nrm, window);
+        if (!peak || peak->contrast < opt.centreline_min_contrast) continue;
+        const double e = peak->offset;
+        if (std::abs(e) <= opt.centreline_huber) {
+          ++out.matched;
+          out.contrast += peak->contrast;
+        }
+        Eigen::Vector4d J;
+        for (int k = 0; k < 4; ++k)
+          J[k] = nrm.dot(cam.project(v.view->T_c_d * T_d_n_k[k + 1] * p_n) - u) / eps;
+        const double w = std::abs(e) <= opt.centreline_huber ? 1.0 : opt.centreline_huber / std::abs(e);
+        JtJ += w * J * J.transpose();
+        Jte += w * e * J;
+        ++count;
+      }
+    }
+    if (out.matched > 0) out.contrast /= out.matched;
+    return count;
+  };
+  Eigen::Matrix4d JtJ;
+  Eigen::Vector4d Jte;
+  for (int iter = 0; iter < opt.centreline_iterations; ++iter) {
+    const double window = std::max(opt.centreline_window_min,
+                                   opt.centreline_window * std::pow(0.7, iter));
+    if (measure(window, JtJ, Jte) < 8) {
+      out.ok = false;
+      break;
+    }
+    JtJ.diagonal().array() += opt.centreline_damping * JtJ.trace() / 4 + 1e-12;
+    const Eigen::Vector4d dx = JtJ.ldlt().solve(Jte);
+    for (int k = 0; k < 4; ++k) out.x[k] = std::clamp(out.x[k] + dx[k], -1.0, 1.0);
+    if (dx.norm() < 1e-5) break;
+  }
+  measure(opt.centreline_window_min, JtJ, Jte);
+  return out;
+}
+
 }  // namespace
 
 double needleScore(const std::vector<NeedleView>& views, const NeedleModel& needle,
@@ -255,6 +434,18 @@ double needleScore(const std::vector<NeedleView>& views, const NeedleModel& need
   const DriverSolid solid = driverSolid(jaws, opt);
   Scorer scorer{used, needle, solid, needle.T_d_n_nominal(), opt.length_penalty};
   return scorer(offset, needle.arcPoints(std::max(2, opt.score_points)), false);
+}
+
+NeedleOffset fitNeedleCentreline(const std::vector<NeedleView>& views, const NeedleModel& needle,
+                                 const JawModel& jaws, const NeedleOffset& start,
+                                 const NeedleDetectorOptions& opt) {
+  std::vector<cv::Rect> rois;
+  const std::vector<ViewData> used = prepareViews(views, needle, opt, rois);
+  if (used.empty()) return start;
+  const NeedleSearchRange& r = opt.range;
+  const std::array<double, 4> x{start.tx / r.tx, start.rx / r.rx, start.ry / r.ry, start.rz / r.rz};
+  const CentrelineFit fit = fitCentreline(used, needle, driverSolid(jaws, opt), x, opt);
+  return fromUnit(fit.x.data(), r);
 }
 
 NeedleDetection detectNeedle(const std::vector<NeedleView>& views, const NeedleModel& needle,
@@ -332,15 +523,13 @@ NeedleDetection detectNeedle(const std::vector<NeedleView>& views, const NeedleM
     }
   }
 
-  result.offset = fromUnit(best_x.data(), r);
-  result.T_d_n = T_d_n(needle, result.offset);
+  // The evidence for a needle: at the search's best pose.
   result.objective = best;
-  scorer(result.offset, samples, false);
+  scorer(fromUnit(best_x.data(), r), samples, false);
   double nominal = 0;
   for (const ViewData& v : used) nominal += v.nominal_length;
   result.coverage = scorer.visible_length / std::max(1e-9, nominal);
   result.score = scorer.visible_length > 0 ? scorer.response_length / scorer.visible_length : 0;
-  result.evaluations = scorer.evaluations;
   double mean = 0, var = 0;
   for (const ViewData& v : used) {
     mean += v.mean / used.size();
@@ -348,15 +537,28 @@ NeedleDetection detectNeedle(const std::vector<NeedleView>& views, const NeedleM
   }
   result.background = mean;
   result.contrast = (result.score - mean) / std::max(1e-9, std::sqrt(var));
-  if (best >= opt.min_objective && result.score >= opt.min_score &&
-      result.contrast >= opt.min_contrast &&
-      result.coverage >= opt.min_coverage) {
+
+  // The pose: the centreline fit from the search's best pose.
+  if (opt.centreline_iterations > 0) {
+    const CentrelineFit fit = fitCentreline(used, needle, solid, best_x, opt);
+    result.ridge_samples = fit.matched;
+    result.ridge_contrast = fit.contrast;
+    result.ridge_share = fit.visible > 0 ? static_cast<double>(fit.matched) / fit.visible : 0;
+    if (fit.ok) best_x = fit.x;
+  }
+  result.offset = fromUnit(best_x.data(), r);
+  result.T_d_n = T_d_n(needle, result.offset);
+  result.evaluations = scorer.evaluations;
+  if (result.objective >= opt.min_objective && result.score >= opt.min_score &&
+      result.contrast >= opt.min_contrast && result.coverage >= opt.min_coverage &&
+      (opt.centreline_iterations <= 0 || result.ridge_contrast >= opt.min_ridge_contrast)) {
     result.status = NeedleStatus::Found;
   } else {
     result.status = NeedleStatus::NoNeedle;
     result.message = "the best needle pose's response (" + std::to_string(result.score) +
                      " over " + std::to_string(result.coverage) +
-                     " of the arc) is indistinguishable from the background";
+                     " of the arc, ridge contrast " + std::to_string(result.ridge_contrast) +
+                     " grey levels) is indistinguishable from the background";
   }
   return result;
 }

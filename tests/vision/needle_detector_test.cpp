@@ -1,6 +1,7 @@
 // Needle detection on rendered images of the cell's driver A at the working distance
 // (tests/support/needle_scenes.hpp), needle offsets drawn uniformly over the paper's whole
-// search range, default noise model; the jaw pose given is the true one.
+// search range, default noise model (sigma 2 grey levels, blur 0.7 px); the jaw pose given
+// is the true one, except in MeasuredJawPose (from the driver adaptor's markers).
 #include "vision/needle_detector.hpp"
 
 #include <gtest/gtest.h>
@@ -8,7 +9,10 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "cell/marker_bodies.hpp"
 #include "support/needle_scenes.hpp"
+#include "vision/marker_detector.hpp"
+#include "vision/stereo.hpp"
 
 namespace {
 
@@ -17,6 +21,7 @@ using namespace stentsew;
 struct Errors {
   std::vector<double> tx, rx, ry, rz;  // mm, deg
   int found = 0, cases = 0;
+  double min_objective = 1e9, min_ridge = 1e9;  // over the images with a needle
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -27,6 +32,20 @@ double percentile(std::vector<double> v, double q) {
 void print(const char* name, const std::vector<double>& v, const char* unit) {
   std::printf("  %s: median %.3f, p90 %.3f, worst %.3f %s\n", name, percentile(v, 0.5),
               percentile(v, 0.9), percentile(v, 1.0), unit);
+}
+
+void add(Errors& e, const vision::NeedleOffset& found, const vision::NeedleOffset& truth) {
+  e.tx.push_back(1000 * std::abs(found.tx - truth.tx));
+  e.rx.push_back(180 / M_PI * std::abs(found.rx - truth.rx));
+  e.ry.push_back(180 / M_PI * std::abs(found.ry - truth.ry));
+  e.rz.push_back(180 / M_PI * std::abs(found.rz - truth.rz));
+}
+
+void print(const Errors& e) {
+  print("tx", e.tx, "mm");
+  print("rx", e.rx, "deg");
+  print("ry", e.ry, "deg");
+  print("rz", e.rz, "deg");
 }
 
 Errors run(int cases, bool stereo, unsigned seed) {
@@ -46,37 +65,122 @@ Errors run(int cases, bool stereo, unsigned seed) {
     if (r.status == vision::NeedleStatus::Found) ++e.found;
     EXPECT_TRUE(vision::NeedleSearchRange{}.contains(r.offset));
     EXPECT_LT(geom::poseError(r.T_d_n, vision::T_d_n(needle, r.offset)).rotation, 1e-9);
-    e.tx.push_back(1000 * std::abs(r.offset.tx - c.offset.tx));
-    e.rx.push_back(180 / M_PI * std::abs(r.offset.rx - c.offset.rx));
-    e.ry.push_back(180 / M_PI * std::abs(r.offset.ry - c.offset.ry));
-    e.rz.push_back(180 / M_PI * std::abs(r.offset.rz - c.offset.rz));
+    add(e, r.offset, c.offset);
+    e.min_objective = std::min(e.min_objective, r.objective);
+    e.min_ridge = std::min(e.min_ridge, r.ridge_contrast);
   }
-  std::printf("%s, %d images: found %d\n", stereo ? "stereo" : "mono", e.cases, e.found);
-  print("tx", e.tx, "mm");
-  print("rx", e.rx, "deg");
-  print("ry", e.ry, "deg");
-  print("rz", e.rz, "deg");
+  std::printf("%s, %d images: found %d; lowest objective %.3f, lowest ridge contrast %.1f\n",
+              stereo ? "stereo" : "mono", e.cases, e.found, e.min_objective, e.min_ridge);
+  print(e);
   return e;
 }
 
-// The issue asks for tx <= 0.3 mm and rotations <= 2 deg (median). Measured (see the
-// printed distribution): tx meets it; the rotations' medians are 2-4 deg at this
-// resolution (the needle is ~18 px across), so they are checked at 4 deg here.
+// The issue's thresholds: tx <= 0.3 mm and rotations <= 2 deg (median).
 TEST(NeedleDetector, StereoAccuracyOverTheWholeSearchRange) {
   const Errors e = run(48, true, 1);
   EXPECT_GE(e.found, e.cases * 9 / 10);
   EXPECT_LE(percentile(e.tx, 0.5), 0.3);
-  EXPECT_LE(percentile(e.rx, 0.5), 4.0);
-  EXPECT_LE(percentile(e.ry, 0.5), 4.0);
-  EXPECT_LE(percentile(e.rz, 0.5), 4.0);
-  EXPECT_LE(percentile(e.tx, 0.9), 1.5);
+  EXPECT_LE(percentile(e.rx, 0.5), 2.0);
+  EXPECT_LE(percentile(e.ry, 0.5), 2.0);
+  EXPECT_LE(percentile(e.rz, 0.5), 2.0);
+  EXPECT_LE(percentile(e.tx, 0.9), 1.0);
 }
 
 TEST(NeedleDetector, MonoAccuracyIsReported) {
   const Errors e = run(32, false, 2);
   EXPECT_GE(e.found, e.cases * 8 / 10);
-  EXPECT_LE(percentile(e.tx, 0.5), 0.5);
-  EXPECT_LE(percentile(e.ry, 0.5), 8.0);
+  EXPECT_LE(percentile(e.tx, 0.5), 0.3);
+  EXPECT_LE(percentile(e.rx, 0.5), 3.0);
+  EXPECT_LE(percentile(e.ry, 0.5), 3.0);
+  EXPECT_LE(percentile(e.rz, 0.5), 3.0);
+}
+
+// The centreline fit alone, from the truth perturbed by about the refinement's error (3 deg
+// about each axis, 0.3 mm along the jaws): it converges to where it goes from the truth
+// (its optimum on the image), which is closer to the truth than the start.
+TEST(NeedleDetector, CentrelineFitConvergesFromAPerturbedStart) {
+  const vision::StereoCamera cam = test::cellStereoCamera();
+  const sim::StereoRenderer renderer(cam);
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> sign(0, 1);
+  Errors start, fit, to_optimum;
+  for (int i = 0; i < 24; ++i) {
+    const test::NeedleCase c = test::randomNeedleCase(rng, true);
+    const sim::StereoFrame f = renderer.render(c.scene, geom::Pose::Identity(), 700 + i);
+    const std::vector<vision::NeedleView> views{
+        {f.left.image, cam.left, c.T_l_d}, {f.right.image, cam.right, cam.T_l_r.inverse() * c.T_l_d}};
+    const auto s = [&] { return sign(rng) ? 1.0 : -1.0; };
+    const double deg = M_PI / 180;
+    vision::NeedleOffset o{c.offset.tx + s() * 0.0003, c.offset.rx + s() * 3 * deg,
+                           c.offset.ry + s() * 3 * deg, c.offset.rz + s() * 3 * deg};
+    const vision::NeedleSearchRange range;
+    o = {std::clamp(o.tx, -range.tx, range.tx), std::clamp(o.rx, -range.rx, range.rx),
+         std::clamp(o.ry, -range.ry, range.ry), std::clamp(o.rz, -range.rz, range.rz)};
+    add(start, o, c.offset);
+    const vision::NeedleOffset from_start = vision::fitNeedleCentreline(views, {}, {}, o);
+    add(fit, from_start, c.offset);
+    add(to_optimum, from_start, vision::fitNeedleCentreline(views, {}, {}, c.offset));
+  }
+  std::printf("centreline fit from the perturbed truth, error:\n");
+  print(fit);
+  std::printf("... difference to the fit from the truth:\n");
+  print(to_optimum);
+  EXPECT_LE(percentile(to_optimum.tx, 0.5), 0.05);
+  EXPECT_LE(percentile(to_optimum.rx, 0.5), 0.5);
+  EXPECT_LE(percentile(to_optimum.ry, 0.5), 0.5);
+  EXPECT_LE(percentile(to_optimum.rz, 0.5), 0.5);
+  EXPECT_LT(percentile(fit.rx, 0.5), percentile(start.rx, 0.5));
+  EXPECT_LT(percentile(fit.ry, 0.5), percentile(start.ry, 0.5));
+  EXPECT_LT(percentile(fit.rz, 0.5), percentile(start.rz, 0.5));
+}
+
+// The jaw frame as the executor gets it: the driver adaptor's pose from its markers in both
+// images (stereo rigid-body pose), T_c_d = T_c_adaptor * T_adaptor_d (cli/detect_cmd.cpp).
+// The needle is found relative to the measured jaws, so the jaw pose's error enters the
+// offset: its translation along the jaws' image direction as tx, across them through the
+// rotations about the grip point (1 mm / 8 mm is 7 deg). Measured: the jaw error's median
+// 0.14 mm (up to 1.8 mm with one marker seen) gives rotation medians of 1.2-2.3 deg, so the
+// issue's 2 deg (met with the true jaws) is checked at 3 deg here.
+TEST(NeedleDetector, MeasuredJawPose) {
+  const vision::StereoCamera cam = test::cellStereoCamera();
+  const sim::StereoRenderer renderer(cam);
+  const cell::CellConfig& cellc = test::defaultCell();
+  const std::vector<vision::MarkerBody> bodies = cell::markerBodies(cellc);
+  const auto body = std::find_if(bodies.begin(), bodies.end(), [](const auto& b) { return b.name == "driver_A"; });
+  ASSERT_NE(body, bodies.end());
+  const geom::Pose T_a_d = cell::T_adaptor_d(cellc.needle_drivers[0]);
+  const vision::MarkerDetector left(body->dictionary, {}, &cam.left), right(body->dictionary, {}, &cam.right);
+  std::mt19937 rng(1);
+  Errors e;
+  std::vector<double> jaw_mm;
+  int no_body = 0;
+  for (int i = 0; i < 48; ++i) {
+    const test::NeedleCase c = test::randomNeedleCase(rng, true);
+    const sim::StereoFrame f = renderer.render(c.scene, geom::Pose::Identity(), 1000 + i);
+    const vision::BodyPose p =
+        vision::estimateBodyPoseStereo(*body, left.detect(f.left.image), right.detect(f.right.image), cam);
+    if (!p.ok) {
+      ++no_body;
+      continue;
+    }
+    const geom::Pose T_l_d = p.T_c_b * T_a_d;
+    jaw_mm.push_back(1000 * geom::poseError(T_l_d, c.T_l_d).translation);
+    const vision::NeedleDetection r = vision::detectNeedle(
+        {{f.left.image, cam.left, T_l_d}, {f.right.image, cam.right, cam.T_l_r.inverse() * T_l_d}}, {}, {});
+    ++e.cases;
+    if (r.status == vision::NeedleStatus::Found) ++e.found;
+    add(e, r.offset, c.offset);
+  }
+  std::printf("measured jaws, %d images (%d without the adaptor's pose): found %d; jaw position error "
+              "median %.3f, worst %.3f mm\n",
+              e.cases, no_body, e.found, percentile(jaw_mm, 0.5), percentile(jaw_mm, 1.0));
+  print(e);
+  EXPECT_LE(no_body, 4);
+  EXPECT_GE(e.found, e.cases * 9 / 10);
+  EXPECT_LE(percentile(e.tx, 0.5), 0.3);
+  EXPECT_LE(percentile(e.rx, 0.5), 3.0);
+  EXPECT_LE(percentile(e.ry, 0.5), 3.0);
+  EXPECT_LE(percentile(e.rz, 0.5), 3.0);
 }
 
 TEST(NeedleDetector, NoNeedleInTheJawsIsReported) {
@@ -85,6 +189,7 @@ TEST(NeedleDetector, NoNeedleInTheJawsIsReported) {
   std::mt19937 rng(3);
   int reported = 0;
   const int cases = 24;
+  double max_objective = 0, max_ridge = 0;
   for (int i = 0; i < cases; ++i) {
     const test::NeedleCase c = test::randomNeedleCase(rng, false);
     const sim::StereoFrame f = renderer.render(c.scene, geom::Pose::Identity(), 500 + i);
@@ -95,7 +200,13 @@ TEST(NeedleDetector, NoNeedleInTheJawsIsReported) {
       ++reported;
       EXPECT_FALSE(r.message.empty());
     }
+    max_objective = std::max(max_objective, r.objective);
+    max_ridge = std::max(max_ridge, r.ridge_contrast);
   }
+  std::printf("no needle, %d images: reported %d; highest objective %.3f (threshold %.3f), "
+              "highest ridge contrast %.1f (threshold %.1f) grey levels\n",
+              cases, reported, max_objective, vision::NeedleDetectorOptions{}.min_objective, max_ridge,
+              vision::NeedleDetectorOptions{}.min_ridge_contrast);
   EXPECT_EQ(reported, cases);
 }
 
