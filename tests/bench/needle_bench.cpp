@@ -1,7 +1,7 @@
 // Needle detection on rendered 640 x 480 images of the cell's driver A holding the needle
 // (tests/support/needle_scenes.hpp): the line filter on its region of interest alone, and
-// the whole detection (ROI, filter, coarse grid, NLopt refinement) mono and stereo. Eight
-// seeded scenes are cycled through.
+// the whole detection (ROI, filter, coarse grid, NLopt refinement, centreline fit) mono and
+// stereo. Eight seeded scenes are cycled through.
 // Run: build/tests/bench/bench_needle --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
