@@ -2,8 +2,10 @@
 // Internal to lib/learn: the weighted component log-densities of a GMM for a batch of
 // samples, log pi_k + log N(x_n; mu_k, Sigma_k), N x K, through one Cholesky factor per
 // component (Sigma = L L^T, Mahalanobis distance |L^-1 (x - mu)|^2). Samples are the rows
-// of an N x D (column-major) matrix, and every inner loop runs along the samples (one
-// column at a time), so it vectorises for any small D and K.
+// of an N x D (column-major) matrix. For D <= 8 the distances (and the M step's scatter
+// below) come from kernels fixed at compile time for that D, which take the samples in
+// register-wide groups with all of a group's coordinates in registers; for larger D every
+// inner loop runs along the samples, one column at a time.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
