@@ -48,6 +48,10 @@ case "${1:-build}" in
       --truth build/demo/A.truth.yaml
     ./build/stentsew learn demos -o build/demo/primitives.yaml --plots build/demo/plots
     ./build/stentsew compile build/demo/A.plan.yaml build/demo/primitives.yaml -o build/demo/A.program.yaml
+    # Sew the first stitches on the built-in simulated cell (exit 4: the run aborted, which
+    # the report explains; see README "Run").
+    rm -rf build/demo/run
+    ./build/stentsew run build/demo/A.program.yaml --stitches 2 --report build/demo/run || [ $? -eq 4 ]
     ;;
   test) ctest --test-dir build --output-on-failure -j"$jobs" ;;
   bench)

@@ -83,6 +83,8 @@ Run addRunCommand(CLI::App& app) {
     std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full";
     unsigned seed = 1;
     int stitches = -1, supersample = 2;
+    bool puncture = false;
+    std::vector<double> needle_offset;
   };
   auto a = std::make_shared<Args>();
   app.add_option("PROGRAM", a->program, "Stitch program (stentsew: program/1) made by compile")->required();
@@ -101,6 +103,11 @@ Run addRunCommand(CLI::App& app) {
       ->check(CLI::IsMember({"full", "no-needle-detection", "replay"}));
   app.add_option("--stitches", a->stitches, "Sew at most this many stitches of the program (from the first unfinished)")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--puncture-only", a->puncture,
+               "The needle puncture task: deliver, detect the needle, P1 and withdraw (the paper's experiment 1)");
+  app.add_option("--sim-needle-offset", a->needle_offset,
+                 "Simulated cell: the needle's initial grip in driver A, offset from the nominal: tx (mm), rx, ry, rz (deg)")
+      ->expected(4);
   app.add_option("--sim-supersample", a->supersample, "Simulated camera: renderer samples per pixel and axis")
       ->check(CLI::Range(1, 4));
   return [a](const Console& con) {
@@ -140,6 +147,7 @@ Run addRunCommand(CLI::App& app) {
       con.warn("the journal's run aborted at stitch {}; continuing after it", previous.back().stitch);
     exec::ExecOptions eo;
     eo.mode = *exec::parseExecMode(a->mode);
+    eo.puncture_only = a->puncture;
 
     // The drivers: the built-in simulated cell.
     const std::string noise_path = a->noise.empty() ? sim::defaultSimNoisePath() : a->noise;
@@ -156,7 +164,14 @@ Run addRunCommand(CLI::App& app) {
     const design::DesignTruth truth = design::readTruth(truth_path);
     sim::SimCameraOptions camo;
     camo.supersample = a->supersample;
-    sim::SimCell simcell = sim::makeSimCell(cellc, noise, truth, a->seed, {},
+    sim::SimOptions so;
+    if (!a->needle_offset.empty()) {
+      const auto& o = a->needle_offset;
+      so.initial_offset = {1e-3 * o[0], o[1] * M_PI / 180, o[2] * M_PI / 180, o[3] * M_PI / 180};
+      if (!vision::NeedleSearchRange{}.contains(so.initial_offset))
+        throw UsageError("--sim-needle-offset: outside the needle detector's search range (5 mm, 10, 60, 30 deg)");
+    }
+    sim::SimCell simcell = sim::makeSimCell(cellc, noise, truth, a->seed, so,
                                             vision::readStereoCalibration(cellc.camera.calibration), camo);
     SimScorer scorer(simcell.world, prog);
 

@@ -55,6 +55,7 @@ class CellVision {
   std::optional<geom::Pose> pose(Body b, double t) const;
   double lastSeen(Body b) const { return last_seen_[static_cast<int>(b)]; }
   void resetFilters();
+  void resetFilter(Body b) { filters_[static_cast<int>(b)].reset(); }
 
   // The needle in a driver's jaws in the newest processed frame, with the jaw pose from the
   // filtered adaptor pose at that frame's exposure. `needle` is the model to search with

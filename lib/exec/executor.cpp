@@ -4,10 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <cstdio>
-#include <cstdlib>
 
 #include "exec/arm_history.hpp"
 #include "exec/hand_eye_correction.hpp"
@@ -99,9 +95,12 @@ struct Executor::Impl {
   std::array<cell::ArmState, 3> state;
   std::array<std::optional<Eigen::VectorXd>, 3> q_cmd;
   long last_seq = -1;
+  bool vision_paused = false;  // joint-space transits: no frames fetched (nor rendered)
+  double vision_resumed = 0;   // s, when servoing last resumed
   const RunCallbacks* cb = nullptr;
   AttemptRecord* rec = nullptr;
   vision::NeedleModel needle;  // the needle the program's grips were learned with
+  std::string phase;           // what the attempt is doing (for failure messages)
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
@@ -135,7 +134,7 @@ struct Executor::Impl {
       check(drv.arms[i]->state(state[i]));
       hist[i].add(state[i].t, state[i].q);
     }
-    if (!use_vision) return;
+    if (!use_vision || vision_paused) return;
     cell::StereoFrame f;
     const cell::Status s = drv.camera->nextFrame(last_seq, 0.0, f);
     if (s.fault == cell::FaultKind::Timeout) return;
@@ -166,7 +165,7 @@ struct Executor::Impl {
 
   void requireTracking(int arm) {
     if (!use_vision) return;
-    const double since = now() - vision->lastSeen(bodyOf(arm));
+    const double since = now() - std::max(vision->lastSeen(bodyOf(arm)), vision_resumed);
     if (since > prog.tolerances.tracking_timeout)
       throw AttemptFailed{ExecFailure::TrackingLost,
                           fmt::format("arm {}'s adaptor not seen for {:.2f} s (timeout {:.2f} s)", nameOf(arm), since,
@@ -203,6 +202,11 @@ struct Executor::Impl {
     const double dmax = (q - q0).cwiseAbs().maxCoeff();
     const double T = std::max(opt.min_transit, dmax / opt.transit_speed);
     const double t0 = now();
+    // The arm moves open loop: the camera is not needed (its correction E persists).
+    vision_paused = use_vision && opt.pause_vision_in_transit;
+    std::array<bool, 3> was_seen{};
+    if (vision_paused)
+      for (int b = 0; b < 3; ++b) was_seen[b] = now() - vision->lastSeen(static_cast<Body>(b)) < 0.5;
     for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
       const double s = std::min(1.0, t / T);
       const double h = s * s * (3 - 2 * s);  // smooth start and stop
@@ -213,6 +217,20 @@ struct Executor::Impl {
     const double t_end = now() + opt.settle_timeout;
     do tick(now() + opt.control_period);
     while (state[arm].moving && now() < t_end);
+    if (vision_paused) {
+      vision_paused = false;
+      vision_resumed = now();
+      vision->resetFilter(bodyOf(arm));
+      // Until what was seen before is seen again (the filters restart from fresh frames).
+      const double t_max = now() + 0.5;
+      auto pending = [&] {
+        for (int b = 0; b < 3; ++b)
+          if ((was_seen[b] || b == static_cast<int>(bodyOf(arm))) && vision->lastSeen(static_cast<Body>(b)) < vision_resumed)
+            return true;
+        return false;
+      };
+      while (pending() && now() < t_max) tick(now() + opt.control_period);
+    }
   }
 
   // Transit to where the tool must be (through the correction and IK), then settle.
@@ -249,11 +267,16 @@ struct Executor::Impl {
         good = (e.translation <= tol_p && e.rotation <= tol_r) ? good + 1 : 0;
         if (good >= 3) return e.translation;
       }
-      if (now() >= t_end)
-        throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target "
-                                                 "(tolerance {:.3f} mm, {:.2f} deg)",
-                                                 nameOf(arm), 1e3 * e.translation, e.rotation * kDeg, 1e3 * tol_p,
-                                                 tol_r * kDeg)};
+      if (now() >= t_end) {
+        // Where the arm's own kinematics (with the correction) put the tool: tells a servo that
+        // cannot reach (commanded vs measured joints) from a seen pose that disagrees.
+        const geom::PoseError ek = geom::poseError(
+            corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]), T_c_tool);
+        throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target, "
+                                                 "{:.3f} mm by its joints (tolerance {:.3f} mm, {:.2f} deg)",
+                                                 nameOf(arm), 1e3 * e.translation, e.rotation * kDeg,
+                                                 1e3 * ek.translation, 1e3 * tol_p, tol_r * kDeg)};
+      }
     }
   }
 
@@ -311,37 +334,10 @@ struct Executor::Impl {
       tick(now() + opt.control_period);
       if (last_seq == seq) continue;
       seq = last_seq;
-      ++tried;
       const vision::NeedleDetection d = vision->detectNeedle(driver == kA ? Body::DriverA : Body::DriverB, search.model, opt.jaws);
+      if (d.status == vision::NeedleStatus::NotInView) continue;  // the jaws' pose is not known in this frame
+      ++tried;
       if (d.status == vision::NeedleStatus::Found) found.push_back(d);
-      if (const char* dbg = std::getenv("STENTSEW_EXEC_DEBUG_DIR")) {
-        static int n_crop = 0;
-        const cell::StereoFrame* f = vision->lastFrame();
-        cv::Mat img;
-        cv::cvtColor(f->left, img, cv::COLOR_GRAY2BGR);
-        if (const auto T_c_b = vision->pose(driver == kA ? Body::DriverA : Body::DriverB, f->t_exposure)) {
-          const geom::Pose T_c_d = *T_c_b * vision->T_adaptor_d(driver);
-          for (const auto& p : needle.arcPoints(20)) {
-            const Eigen::Vector2d px = vision->camera().left.project(T_c_d * T_d_n_expected * p);
-            cv::circle(img, cv::Point(px.x(), px.y()), 1, cv::Scalar(0, 0, 255), -1);
-          }
-          const Eigen::Vector2d o = vision->camera().left.project(T_c_d.translation());
-          cv::Rect roi(int(o.x()) - 40, int(o.y()) - 30, 80, 60);
-          roi &= cv::Rect(0, 0, img.cols, img.rows);
-          cv::Mat raw, big;
-          cv::cvtColor(f->left(roi), raw, cv::COLOR_GRAY2BGR);
-          cv::resize(raw, big, {}, 6, 6, cv::INTER_NEAREST);
-          cv::imwrite(fmt::format("{}/crop_{:03d}.png", dbg, n_crop++), big);
-        }
-        static int n = 0;
-        cv::imwrite(fmt::format("{}/needle_{:03d}.png", dbg, n++), img);
-      }
-      if (std::getenv("STENTSEW_EXEC_DEBUG"))
-        std::fprintf(stderr, "needle %c: %s %s obj %.3f score %.3f cov %.2f contrast %.2f o(%.2f mm %.1f %.1f %.1f) exp(%.2f %.1f %.1f %.1f) g %.1f flip %d\n",
-                     nameOf(driver), vision::toString(d.status), d.message.c_str(), d.objective, d.score, d.coverage,
-                     d.contrast, 1e3 * d.offset.tx, d.offset.rx * kDeg, d.offset.ry * kDeg, d.offset.rz * kDeg,
-                     1e3 * search.expected.tx, search.expected.rx * kDeg, search.expected.ry * kDeg,
-                     search.expected.rz * kDeg, search.model.grip_angle * kDeg, int(search.flipped));
     }
     GripRecord g;
     g.after_primitive = after_primitive;
@@ -369,28 +365,27 @@ struct Executor::Impl {
   }
 
   // Where a driver shows its needle to the camera: the jaws' axis x_d tilted by
-  // present_tilt from the optical axis (away from the camera, keeping its azimuth in the
-  // image), y_d in the plane of x_d and the optical axis, the jaws moved present_lift
-  // towards the camera. The needle's plane (perpendicular to x_d at the nominal grip) is then
-  // seen at present_tilt from face-on and the adaptor's markers at 90 deg - present_tilt
-  // or less: at the sewing pose the camera looks along the needle's plane (edge-on).
-  geom::Pose presentation(int arm, const geom::Pose& T_c_d) const {
+  // present_tilt from the optical axis (away from the camera), pointing from the arm's base
+  // towards the sewing pose in the image, y_d in the plane of x_d and the optical axis; the
+  // jaws present_offset beside the sewing pose towards the arm and present_lift nearer the
+  // camera. The needle's plane (perpendicular to x_d at the nominal grip) is then seen at
+  // present_tilt from face-on and the adaptor's markers at 90 deg - present_tilt or less;
+  // at the sewing pose itself the camera looks along the needle's plane (edge-on).
+  geom::Pose presentation(int arm) const {
     const Eigen::Vector3d z(0, 0, 1);
-    Eigen::Vector3d dir = T_c_d.linear().col(0);
-    dir.z() = 0;
-    dir = dir.norm() > 1e-6 ? Eigen::Vector3d(dir.normalized()) : Eigen::Vector3d::UnitX();
+    // Beside the mandrel, towards the arm's base, so that the table is behind the needle;
+    // the jaws pointing from the arm towards the sewing pose.
+    const Eigen::Vector3d sew = T_c_sew().translation();
+    Eigen::Vector3d side = cell.camera.T_w_c.inverse() * cell.arms[arm].T_w_base.translation() - sew;
+    side.z() = 0;
+    side = side.norm() > 1e-6 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d dir = -side;
     const double a = opt.present_tilt;
     const Eigen::Vector3d x = std::cos(a) * z + std::sin(a) * dir;
     const Eigen::Vector3d e1 = -std::sin(a) * z + std::cos(a) * dir;
     const Eigen::Vector3d y = -e1;
     Eigen::Matrix3d R;
     R << x, y, x.cross(y);
-    // Beside the mandrel, towards the arm's base, so that the table is behind the needle.
-    const Eigen::Vector3d sew = T_c_sew().translation();
-    Eigen::Vector3d side = cell.camera.T_w_c.inverse() * cell.arms[arm].T_w_base.translation() - sew;
-    side.z() = 0;
-    side = side.norm() > 1e-6 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d::UnitY();
-    (void)T_c_d;
     return geom::makePose(R, sew + opt.present_offset * side - opt.present_lift * z);
   }
 
@@ -400,7 +395,11 @@ struct Executor::Impl {
     if (opt.mode != ExecMode::Full) return expected;
     const std::optional<geom::Pose> seen = seenTool(driver);
     if (!seen) requireTracking(driver);
-    transitToTool(driver, presentation(driver, seen.value_or(geom::Pose::Identity())), nullptr, 3 * prog.tolerances.servo_position,
+    // Lift the needle clear of the fabric and the mandrel first (servoed, straight up).
+    geom::Pose lifted = *seen;
+    lifted.translation().z() -= opt.present_lift;
+    approach(driver, *seen, lifted, false);
+    transitToTool(driver, presentation(driver), nullptr, 3 * prog.tolerances.servo_position,
                   3 * prog.tolerances.servo_rotation);
     const std::optional<geom::Pose> T = detectGrip(driver, expected, after_primitive);
     if (!T)
@@ -446,76 +445,24 @@ struct Executor::Impl {
   }
 
   // A servoed straight-line approach of a driver from its current target to T_c_d.
-  void approach(int arm, const geom::Pose& from, const geom::Pose& to) {
+  // `precise`: to a grasp (the servo tolerance); otherwise away from one (loose_factor x it).
+  void approach(int arm, const geom::Pose& from, const geom::Pose& to, bool precise = true) {
     if (!use_vision) return;
     const double t0 = now();
     for (double t = opt.control_period; t < opt.approach_time + 1e-9; t += opt.control_period) {
       commandTool(arm, geom::interpolate(from, to, t / opt.approach_time), opt.control_period);
       tick(t0 + t);
     }
-    settle(arm, to, prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+    const double f = precise ? 1.0 : opt.loose_factor;
+    settle(arm, to, f * prog.tolerances.servo_position, f * prog.tolerances.servo_rotation);
   }
 
-  void attempt(const program::Stitch& st) {
+  // P4 and the hand-over to A: A approaches the needle held by B (seen at T_c_n), follows
+  // P4 in the needle frame and closes; B opens and backs off.
+  void graspFromB(const geom::Pose& T_c_n_P4) {
     const auto& P = prog.cycle;
-    // 1. Slot delivery.
-    const geom::Pose T_c_si = deliver(st);
-    if (use_vision) wait(opt.vision_warmup);
-
-    // 2. P1: the needle in A, in the slot frame.
-    geom::Pose T_dA_n = P[0].T_d_n;
-    const geom::Pose T_c_n_P1_start = T_c_si * P[0].T_frame_tool.front();
-    if (opt.mode == ExecMode::Replay) {
-      transit(kA, P[0].q_nominal.front());
-    } else {
-      transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), 3 * prog.tolerances.servo_position,
-                    3 * prog.tolerances.servo_rotation);
-      if (opt.mode == ExecMode::Full) {
-        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1");
-        transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
-                      prog.tolerances.servo_rotation);
-      }
-    }
-    const geom::Pose T_c_n0 = T_c_n_P1_start;  // the needle at the cycle's start, as executed
-    // B waits open, backed off from P2's start.
-    if (jawState(kB) != cell::JawState::Open) jaw(kB, false);
-    const geom::Pose T_c_dB_P2 = T_c_si * P[1].T_frame_tool.front();
-    if (opt.mode == ExecMode::Replay)
-      transit(kB, P[1].q_nominal.front());
-    else
-      transitToTool(kB, backedOff(T_c_dB_P2), &P[1].q_nominal.front(), 3 * prog.tolerances.servo_position,
-                    3 * prog.tolerances.servo_rotation);
-    follow(kA, P[0], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
-
-    // 3. B grasps, P2 (driver B in the slot frame), A opens and backs off, P3.
-    approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
-    jaw(kB, true);
-    follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
-    jaw(kA, false);
-    geom::Pose T_c_dA_release = use_vision ? seenTool(kA).value_or(T_c_si) : T_c_si;
-    if (use_vision) {
-      const geom::Pose away = backedOff(T_c_dA_release);
-      approach(kA, T_c_dA_release, away);
-    }
-    // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
-    const geom::Pose T_dB_n = P[2].T_d_n;
-    follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); });
-
-    // 4. P4: driver A in the needle frame (the needle held by B, as seen now).
-    geom::Pose T_c_n_P4 = T_c_si * P[2].T_frame_tool.back();
-    if (use_vision) {
-      const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
-      if (opt.mode == ExecMode::Full) {
-        const geom::Pose g = grip(kB, P[2].T_d_n, 3, "after P3 (hand-over to B)");
-        // Back to where P3 ended; the needle there is B's pose times the detected grip.
-        transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), prog.tolerances.servo_position,
-                      prog.tolerances.servo_rotation);
-        T_c_n_P4 = *seenTool(kB) * g;
-      } else {
-        T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
-      }
-    }
     const geom::Pose T_c_dA_P4 = T_c_n_P4 * P[3].T_frame_tool.front();
+    phase = "A approaches the needle";
     if (opt.mode == ExecMode::Replay)
       transit(kA, P[3].q_nominal.front());
     else {
@@ -523,25 +470,109 @@ struct Executor::Impl {
                     3 * prog.tolerances.servo_rotation);
       approach(kA, backedOff(T_c_dA_P4), T_c_dA_P4);
     }
+    phase = "P4";
     follow(kA, P[3], [&](const geom::Pose& T_n_dA) { return geom::Pose(T_c_n_P4 * T_n_dA); });
     jaw(kA, true);
+    phase = "B releases the needle";
     jaw(kB, false);
     if (use_vision) {
-      const geom::Pose T_c_dB = seenTool(kB).value_or(T_c_dB_P2);
-      approach(kB, T_c_dB, backedOff(T_c_dB));
+      const geom::Pose T_c_dB = seenTool(kB).value_or(T_c_n_P4);
+      approach(kB, T_c_dB, backedOff(T_c_dB), false);
     }
-    const geom::Pose T_c_dA_P4_end = seenTool(kA).value_or(T_c_n_P4 * P[3].T_frame_tool.back());
-    const geom::Pose T_dA_n5 = grip(kA, P[4].T_d_n, 4, "after P4 (hand-over to A)");
-    if (opt.mode == ExecMode::Full) {
-      // P5 starts where the needle was handed over, with the detected grip.
-      const geom::Pose T_c_n_P5 = T_c_n0 * P[4].T_frame_tool.front();
-      transitToTool(kA, T_c_n_P5 * T_dA_n5.inverse(), &P[3].q_nominal.back(), prog.tolerances.servo_position,
+  }
+
+  void attempt(const program::Stitch& st) {
+    const auto& P = prog.cycle;
+    // 1. Slot delivery.
+    phase = "delivery";
+    const geom::Pose T_c_si = deliver(st);
+    if (use_vision) wait(opt.vision_warmup);
+
+    // 2. P1: the needle in A, in the slot frame.
+    phase = "needle in A before P1";
+    geom::Pose T_dA_n = P[0].T_d_n;
+    const geom::Pose T_c_n_P1_start = T_c_si * P[0].T_frame_tool.front();
+    if (opt.mode == ExecMode::Replay) {
+      transit(kA, P[0].q_nominal.front());
+    } else {
+      // The needle is shown to the camera on the way from A's home (clear of the mandrel).
+      if (opt.mode == ExecMode::Full) {
+        transitToTool(kA, presentation(kA), nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation);
+        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1");
+      }
+      transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
                     prog.tolerances.servo_rotation);
     }
+    const geom::Pose T_c_n0 = T_c_n_P1_start;  // the needle at the cycle's start, as executed
+    // B waits open, backed off from P2's start.
+    phase = "B to its waiting pose";
+    if (jawState(kB) != cell::JawState::Open) jaw(kB, false);
+    const geom::Pose T_c_dB_P2 = T_c_si * P[1].T_frame_tool.front();
+    if (opt.mode == ExecMode::Replay)
+      transit(kB, P[1].q_nominal.front());
+    else
+      transitToTool(kB, backedOff(T_c_dB_P2), &P[1].q_nominal.front(), 3 * prog.tolerances.servo_position,
+                    3 * prog.tolerances.servo_rotation);
+    phase = "P1";
+    follow(kA, P[0], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
+    if (opt.puncture_only) {
+      phase = "withdrawing the needle";
+      // The puncture task: withdraw along P1 reversed, and stop there.
+      program::Reference back = P[0];
+      std::reverse(back.T_frame_tool.begin(), back.T_frame_tool.end());
+      std::reverse(back.q_nominal.begin(), back.q_nominal.end());
+      follow(kA, back, [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
+      transit(kB, cell.arms[kB].q_home);
+      rec->completed = true;
+      return;
+    }
+
+    // 3. B grasps, P2 (driver B in the slot frame), A opens and backs off, P3.
+    phase = "B grasps the needle";
+    approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
+    jaw(kB, true);
+    phase = "P2";
+    follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
+    phase = "A releases the needle";
+    jaw(kA, false);
+    geom::Pose T_c_dA_release = use_vision ? seenTool(kA).value_or(T_c_si) : T_c_si;
+    if (use_vision) {
+      const geom::Pose away = backedOff(T_c_dA_release);
+      approach(kA, T_c_dA_release, away, false);
+    }
+    // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
+    const geom::Pose T_dB_n = P[2].T_d_n;
+    phase = "P3";
+    follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); });
+
+    // 4. P4: driver A in the needle frame (the needle held by B, as seen now).
+    phase = "needle in B after P3";
+    geom::Pose T_c_n_P4 = T_c_si * P[2].T_frame_tool.back();
+    if (use_vision) {
+      const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
+      if (opt.mode == ExecMode::Full) {
+        const geom::Pose g = grip(kB, P[2].T_d_n, 3, "after P3 (hand-over to B)");
+        // Back to where P3 ended; the needle there is B's pose times the detected grip.
+        // (Loosely: the needle's frame for P4 is measured where B stops.)
+        transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), opt.loose_factor * prog.tolerances.servo_position,
+                      opt.loose_factor * prog.tolerances.servo_rotation);
+        T_c_n_P4 = *seenTool(kB) * g;
+      } else {
+        T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
+      }
+    }
+    graspFromB(T_c_n_P4);
+    const geom::Pose T_c_dA_P4_end = seenTool(kA).value_or(T_c_n_P4 * P[3].T_frame_tool.back());
+    phase = "needle in A after P4";
+    // P5 carries the needle through free space back to the cycle's start with the expected
+    // grip: the grip is detected again before the next P1, where it matters.
+    const geom::Pose T_dA_n5 = P[4].T_d_n;
     (void)T_c_dA_P4_end;
+    phase = "P5";
     follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); });
 
     // 5. Tension.
+    phase = "tension";
     tension(T_c_si, T_c_n0 * P[4].T_frame_tool.back() * T_dA_n5.inverse());
     rec->completed = true;
   }
@@ -580,25 +611,45 @@ struct Executor::Impl {
   }
 
   // The cycle's initial state: B open and home, A holding the needle at its home.
+  // Back to the cycle's initial state (A holding the needle, B open, both at home). A needle
+  // held by B alone is handed back to A the way P4 does it; a needle no driver holds cannot
+  // be restored.
   void restore() {
-    if (jawState(kB) != cell::JawState::Open) {
-      if (jawState(kA) != cell::JawState::Closed) jaw(kA, true);
-      jaw(kB, false);
-    }
-    if (jawState(kA) != cell::JawState::Closed) jaw(kA, true);
-    if (use_vision) {
-      const geom::Pose T_c_dB = seenTool(kB).value_or(geom::Pose::Identity());
-      if (seenTool(kB)) approach(kB, T_c_dB, backedOff(T_c_dB));
+    phase = "restoring the cycle's initial state";
+    const cell::JawState a = jawState(kA), b = jawState(kB);
+    const bool a_closed = a == cell::JawState::Closed || a == cell::JawState::Closing;
+    const bool b_closed = b == cell::JawState::Closed || b == cell::JawState::Closing;
+    if (!a_closed && !b_closed) throw Unrecoverable{"neither driver holds the needle: it cannot be restored"};
+    if (b_closed && !a_closed) {
+      phase = "handing the needle back to A";
+      geom::Pose g = prog.cycle[2].T_d_n;
+      if (opt.mode == ExecMode::Full) {
+        const auto seen = seenTool(kB);
+        if (seen) transitToTool(kB, presentation(kB), nullptr, 3 * prog.tolerances.servo_position,
+                                3 * prog.tolerances.servo_rotation);
+        const auto found = detectGrip(kB, g, 3);
+        if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};
+        g = *found;
+        // Where B hands over: where P3 ends, in the sewing pose's frame.
+        transitToTool(kB, T_c_sew() * prog.cycle[2].T_frame_tool.back() * g.inverse(), &prog.cycle[2].q_nominal.back(),
+                      prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+      }
+      const geom::Pose T_c_n = use_vision ? geom::Pose(*seenTool(kB) * g)
+                                          : geom::Pose(T_c_sew() * prog.cycle[2].T_frame_tool.back());
+      graspFromB(T_c_n);
+    } else if (b_closed) {
+      jaw(kB, false);  // both hold it: A keeps it
+      if (use_vision)
+        if (const auto T_c_dB = seenTool(kB)) approach(kB, *T_c_dB, backedOff(*T_c_dB), false);
     }
     transit(kB, cell.arms[kB].q_home);
     if (opt.mode == ExecMode::Full) {
-      // The needle must still be in A.
+      // The needle must be in A now.
       if (const auto seen = seenTool(kA))
-        transitToTool(kA, presentation(kA, *seen), nullptr, 3 * prog.tolerances.servo_position,
+        transitToTool(kA, presentation(kA), nullptr, 3 * prog.tolerances.servo_position,
                       3 * prog.tolerances.servo_rotation);
       if (!detectGrip(kA, prog.cycle[0].T_d_n, 0))
         throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
-      rec->grips.pop_back();
     }
     transit(kA, cell.arms[kA].q_home);
   }
@@ -632,7 +683,7 @@ struct Executor::Impl {
           done = true;
         } catch (const AttemptFailed& f) {
           r.failure = f.failure;
-          r.message = f.message;
+          r.message = phase + ": " + f.message;
           if (f.failure == ExecFailure::Interrupted) stop = true;
         }
         r.t_end = now();

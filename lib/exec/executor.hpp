@@ -6,16 +6,19 @@
 //  1. Delivery: robot C follows the plan's joint path to the slot's configuration, then
 //     look-and-move on the mandrel adaptor until the slot is seen at the sewing pose,
 //     T_c_m* = T_c_s0 * inverse(T_m_si) (eq. 8), within the delivery tolerance.
-//  2. The needle in A: A goes to the start of P1, the needle is detected in its jaws
-//     (T_dA_n); P1 (the needle in the slot frame) is executed as the driver's pose
+//  2. The needle in A: A shows it to the camera on its way from home (presentation pose),
+//     the needle is detected in its jaws (T_dA_n); A goes to the start of P1; P1 (the needle in the slot frame) is executed as the driver's pose
 //     T_c_dA* = T_c_si * T_s0_n(t) * inverse(T_dA_n) (eqs. 9, 10), with T_c_si the measured
 //     slot; meanwhile B waits, open, backed off from P2's start.
 //  3. B approaches and closes (Table I: after P1); P2 (driver B in the slot frame); A opens
-//     and backs off; the needle is detected in B (T_dB_n); P3 (the needle in the slot frame,
-//     held by B, eq. 9 with B's detected grip).
-//  4. The needle frame n is taken from B's grip as seen at the end of P3; A approaches and
-//     follows P4 (driver A in n) and closes; B opens and backs off; the needle is detected
-//     in A; P5 (the needle in n0, the needle as seen at the start of P1).
+//     and backs off; P3 (the needle in the slot frame, held by B, eq. 9 with B's expected
+//     grip: the needle is in the fabric and cannot be shown to the camera).
+//  4. At the end of P3 B shows the needle to the camera (lifted clear, at a presentation pose
+//     where the needle's plane faces the camera: from above, at the sewing pose, it is seen
+//     edge-on) and the needle frame n is B's pose times the detected grip; A approaches and
+//     follows P4 (driver A in n) and closes; B opens and backs off; P5 (the needle in n0, the
+//     needle as seen at the start of P1) with the expected grip - free space; the grip is
+//     detected again before the next P1.
 //  5. Tension: A pulls along the thread direction until the force sensor reads the
 //     threshold (at most max_travel; above force_limit is a failure).
 // Every servoed motion runs at the control period: the reference sampled at the elapsed
@@ -61,14 +64,19 @@ struct ExecOptions {
   double min_transit = 0.5;         // s, shortest transit
   double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
   double approach_time = 1.0;       // s
+  double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
   int needle_frames = 3;            // frames whose detections are combined (median)
   double correction_min_gain = 0.2;
+  // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
+  // then P1 reversed to withdraw the needle; nothing else.
+  bool puncture_only = false;
+  bool pause_vision_in_transit = true;  // fetch no frames during joint-space transits
   double jaw_timeout = 1.0;         // s for a jaw to report Closed / Open
   // Needle detection: the driver shows the needle to the camera (Executor::Impl::presentation).
   double present_tilt = 35 * M_PI / 180;  // rad, jaw axis from the optical axis
   double present_lift = 0.03;             // m towards the camera from the sewing pose
-  double present_offset = 0.045;          // m sideways from the sewing pose, towards the arm
+  double present_offset = 0.03;           // m sideways from the sewing pose, towards the arm
   vision::JawModel jaws;
   CellVisionOptions vision;
 };

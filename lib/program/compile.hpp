@@ -67,11 +67,11 @@ struct CompileOptions {
   double plan_fk_position = 1e-5;                   // m
   double plan_fk_rotation = 1e-4;                   // rad
   double t_scaled_tolerance = 1e-6;                 // s, file's t_scaled against the integral
-  Tolerances tolerances{2e-3, 10.0 * M_PI / 180.0,  // needle deviation -> retry
+  Tolerances tolerances{2e-3, 15.0 * M_PI / 180.0,  // needle deviation -> retry (slip up to 5 deg per axis)
                         2e-4, 0.5 * M_PI / 180.0,   // servo convergence
                         5e-4, 0.5 * M_PI / 180.0,   // slot delivery convergence
                         1.0};                       // s without tracking
-  double tension_max_travel = 0.06;                 // m
+  double tension_max_travel = 0.12;                 // m (beyond the thread's slack)
   double tension_speed = 0.01;                      // m/s
   double tension_force_limit_factor = 5.0;          // force_limit = min(range, factor * threshold)
   ReachOptions reach;                               // joint_margin is set from the field above

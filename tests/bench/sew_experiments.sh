@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The experiments of issue 6 (the paper's Section IV) on the built-in simulated cell with
+# the default noise model (share/sim/noise.yaml):
+#   1. needle puncture (Table II): the learned P1 reproduced from the table's six initial
+#      needle poses in driver A -> puncture error per trial and mean (paper: 0.48 mm);
+#   2. sewing designs A, B, C, D with the paper's attempt counts 18, 28, 18, 60 (compiled
+#      without retries, so one attempt per stitch) -> success rate, stitch size, causes;
+#   3. the same seeds without needle detection (markers only) and as record-and-replay.
+# Usage: bash tests/bench/sew_experiments.sh [build-dir] [out-dir] [modes...]
+# Results: OUT/summary.md (the tables in the README) and one report folder per run.
+set -euo pipefail
+build=${1:-build}
+out=${2:-$build/experiments}
+shift $(( $# > 2 ? 2 : $# )) || true
+modes=("$@")
+[ ${#modes[@]} -gt 0 ] || modes=(full no-needle-detection replay)
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+bin="$build/stentsew"
+mkdir -p "$out"
+"$bin" -q learn "$root/demos" -o "$out/primitives.yaml"
+declare -A attempts=([A]=18 [B]=28 [C]=18 [D]=60)
+for d in A B C D; do
+  if [ ! -f "$out/$d.program.yaml" ]; then
+    "$bin" -q design "$root/designs/$d.yaml" -o "$out/$d.stl"
+    "$bin" -q plan "$out/$d.stl" -o "$out/$d.plan.yaml" --truth "$out/$d.truth.yaml"
+    "$bin" -q compile "$out/$d.plan.yaml" "$out/primitives.yaml" -o "$out/$d.program.yaml" --retries 0
+  fi
+done
+# 1. Needle puncture: Table II's initial poses (theta_x, theta_y, theta_z in deg, X in mm).
+if [[ " ${modes[*]} " == *" full "* ]]; then
+  poses=("-1 -1.00 0 8.51" "0 0.41 -9.39 -0.12" "-2 0.12 -0.99 1.50" "1 1.17 6.49 10.0" "-2 -2.88 21.00 7.43"
+         "-3 -2.00 6.00 13.53")
+  for i in "${!poses[@]}"; do
+    read -r x tx ty tz <<< "${poses[$i]}"
+    dir="$out/puncture-$((i + 1))"
+    rm -rf "$dir"
+    "$bin" run "$out/A.program.yaml" --puncture-only --stitches 1 --seed $((100 + i)) \
+      --sim-needle-offset "$x" "$tx" "$ty" "$tz" --report "$dir" > "$dir.log" 2>&1 || true
+  done
+fi
+# 2 and 3. Sewing, per mode and design.
+for mode in "${modes[@]}"; do
+  for d in A B C D; do
+    dir="$out/$mode-$d"
+    rm -rf "$dir"
+    start=$(date +%s.%N)
+    "$bin" run "$out/$d.program.yaml" --mode "$mode" --stitches "${attempts[$d]}" --seed 7 --report "$dir" \
+      > "$dir.log" 2>&1 || true
+    echo "$mode $d: $(tail -1 "$dir.log") ($(echo "$(date +%s.%N) - $start" | bc) s)"
+  done
+done
+/usr/bin/python3 "$here/sew_summary.py" "$out" "${modes[@]}" | tee "$out/summary.md"
