@@ -391,7 +391,10 @@ struct Executor::Impl {
 
   // The grip a primitive executes with: detected (Full: the driver presents the needle to
   // the camera, then goes back to `resume`) or the program's (the other modes).
-  geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when) {
+  // After a hand-over (`handover`) a grip farther from the expected one than the program's
+  // needle tolerance means a bad hand-over; before P1 any grip the detector finds (within its
+  // search range) is adapted to.
+  geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when, bool handover = true) {
     if (opt.mode != ExecMode::Full) return expected;
     const std::optional<geom::Pose> seen = seenTool(driver);
     if (!seen) requireTracking(driver);
@@ -406,7 +409,7 @@ struct Executor::Impl {
       throw AttemptFailed{ExecFailure::NeedleNotFound,
                           fmt::format("{}: no needle detected in driver {}'s jaws", when, nameOf(driver))};
     const geom::PoseError e = geom::poseError(*T, expected);
-    if (e.translation > prog.tolerances.needle_position || e.rotation > prog.tolerances.needle_rotation)
+    if (handover && (e.translation > prog.tolerances.needle_position || e.rotation > prog.tolerances.needle_rotation))
       throw AttemptFailed{ExecFailure::NeedleOffGrip,
                           fmt::format("{}: the needle in driver {} is {:.2f} mm, {:.1f} deg from the expected grip "
                                       "(tolerance {:.2f} mm, {:.1f} deg)",
@@ -498,7 +501,7 @@ struct Executor::Impl {
       // The needle is shown to the camera on the way from A's home (clear of the mandrel).
       if (opt.mode == ExecMode::Full) {
         transitToTool(kA, presentation(kA), nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation);
-        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1");
+        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1", false);
       }
       transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
                     prog.tolerances.servo_rotation);

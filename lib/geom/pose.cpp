@@ -28,12 +28,12 @@ Eigen::Vector4d quaternionWxyz(const Eigen::Matrix3d& R) {
   Eigen::Quaterniond q(R);
   q.normalize();
   Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
-  // Rounding residue (|c| <= 1e-12, e.g. the w of a half turn) is zeroed and the sign makes
+  // Rounding residue (|c| <= 1e-16, e.g. the w of a half turn) is zeroed and the sign makes
   // the first non-zero component positive, so a write/read round trip gives the same numbers.
   for (int i = 0; i < 4; ++i)
-    if (std::abs(v[i]) <= 1e-12) v[i] = 0;
+    if (std::abs(v[i]) <= 1e-16) v[i] = 0;
   for (int i = 0; i < 4; ++i)
-    if (std::abs(v[i]) > 1e-12) {
+    if (std::abs(v[i]) > 1e-16) {
       if (v[i] < 0) v = -v;
       break;
     }

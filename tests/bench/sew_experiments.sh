@@ -7,6 +7,7 @@
 #      without retries, so one attempt per stitch) -> success rate, stitch size, causes;
 #   3. the same seeds without needle detection (markers only) and as record-and-replay.
 # Usage: bash tests/bench/sew_experiments.sh [build-dir] [out-dir] [modes...]
+# DESIGNS="A B" limits the designs (default A B C D); PUNCTURE=0 skips experiment 1.
 # Results: OUT/summary.md (the tables in the README) and one report folder per run.
 set -euo pipefail
 build=${1:-build}
@@ -20,7 +21,8 @@ bin="$build/stentsew"
 mkdir -p "$out"
 "$bin" -q learn "$root/demos" -o "$out/primitives.yaml"
 declare -A attempts=([A]=18 [B]=28 [C]=18 [D]=60)
-for d in A B C D; do
+read -r -a designs <<< "${DESIGNS:-A B C D}"
+for d in "${designs[@]}"; do
   if [ ! -f "$out/$d.program.yaml" ]; then
     "$bin" -q design "$root/designs/$d.yaml" -o "$out/$d.stl"
     "$bin" -q plan "$out/$d.stl" -o "$out/$d.plan.yaml" --truth "$out/$d.truth.yaml"
@@ -28,7 +30,7 @@ for d in A B C D; do
   fi
 done
 # 1. Needle puncture: Table II's initial poses (theta_x, theta_y, theta_z in deg, X in mm).
-if [[ " ${modes[*]} " == *" full "* ]]; then
+if [[ " ${modes[*]} " == *" full "* ]] && [ "${PUNCTURE:-1}" != 0 ]; then
   poses=("-1 -1.00 0 8.51" "0 0.41 -9.39 -0.12" "-2 0.12 -0.99 1.50" "1 1.17 6.49 10.0" "-2 -2.88 21.00 7.43"
          "-3 -2.00 6.00 13.53")
   for i in "${!poses[@]}"; do
@@ -41,13 +43,30 @@ if [[ " ${modes[*]} " == *" full "* ]]; then
 fi
 # 2 and 3. Sewing, per mode and design.
 for mode in "${modes[@]}"; do
-  for d in A B C D; do
+  for d in "${designs[@]}"; do
+    # A run that aborts (the needle lost: an operator would re-thread it) is resumed from its
+    # journal with the next seed until the design's attempt count is reached; the number of
+    # such restarts is reported.
     dir="$out/$mode-$d"
     rm -rf "$dir"
+    mkdir -p "$dir"
     start=$(date +%s.%N)
-    "$bin" run "$out/$d.program.yaml" --mode "$mode" --stitches "${attempts[$d]}" --seed 7 --report "$dir" \
-      > "$dir.log" 2>&1 || true
-    echo "$mode $d: $(tail -1 "$dir.log") ($(echo "$(date +%s.%N) - $start" | bc) s)"
+    n=${attempts[$d]}
+    restarts=0
+    seed=7
+    while :; do
+      done_n=$(grep -c '^- ' "$dir/journal.yaml" 2>/dev/null || true)
+      [ "${done_n:-0}" -lt "$n" ] || break
+      resume=()
+      [ -f "$dir/journal.yaml" ] && resume=(--resume "$dir/journal.yaml")
+      "$bin" run "$out/$d.program.yaml" --mode "$mode" --stitches $((n - ${done_n:-0})) --seed "$seed" \
+        --report "$dir" "${resume[@]}" >> "$dir.log" 2>&1 && break
+      restarts=$((restarts + 1))
+      seed=$((seed + 1))
+      [ "$restarts" -lt "$n" ] || break
+    done
+    echo "$restarts" > "$dir/restarts"
+    echo "$mode $d: $(tail -1 "$dir.log"), $restarts restart(s) ($(echo "$(date +%s.%N) - $start" | bc) s)"
   done
 done
 /usr/bin/python3 "$here/sew_summary.py" "$out" "${modes[@]}" | tee "$out/summary.md"

@@ -38,8 +38,8 @@ if punct:
 causes = ["needle handling", "stitch-stent missing", "needle-stent touching", "needle-thread entangling"]
 print("## Sewing designs A-D (seed 7, one attempt per stitch)\n")
 print("| mode | design | attempts | success | rate | size mean (mm) | size var (mm^2) | "
-      + " | ".join(causes) + " | other |")
-print("|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 1))
+      + " | ".join(causes) + " | other | restarts |")
+print("|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 2))
 for mode in modes:
     tot = {"n": 0, "s": 0, "sizes": [], "c": {c: 0 for c in causes}, "other": 0}
     for d in "ABCD":
@@ -55,8 +55,10 @@ for mode in modes:
         other = n - s - sum(fail.values())
         mean = sum(sizes) / len(sizes) if sizes else float("nan")
         var = (sum((x - mean) ** 2 for x in sizes) / (len(sizes) - 1)) if len(sizes) > 1 else float("nan")
+        rs = os.path.join(out, f"{mode}-{d}", "restarts")
+        restarts = open(rs).read().strip() if os.path.exists(rs) else "?"
         print(f"| {mode} | {d} | {n} | {s} | {100 * s / max(n, 1):.0f} % | {mean:.2f} | {var:.3f} | "
-              + " | ".join(str(fail[c]) for c in causes) + f" | {other} |")
+              + " | ".join(str(fail[c]) for c in causes) + f" | {other} | {restarts} |")
         tot["n"] += n
         tot["s"] += s
         tot["sizes"] += sizes
@@ -68,5 +70,5 @@ for mode in modes:
         mean = sum(sz) / len(sz) if sz else float("nan")
         var = (sum((x - mean) ** 2 for x in sz) / (len(sz) - 1)) if len(sz) > 1 else float("nan")
         print(f"| **{mode}** | all | {tot['n']} | {tot['s']} | **{100 * tot['s'] / tot['n']:.0f} %** | {mean:.2f} | "
-              f"{var:.3f} | " + " | ".join(str(tot["c"][c]) for c in causes) + f" | {tot['other']} |")
+              f"{var:.3f} | " + " | ".join(str(tot["c"][c]) for c in causes) + f" | {tot['other']} | |")
 print("\nPaper: 79 % overall, stitch size 3.60 mm mean (4.10 mm demonstrated), variance 0.89 mm.")
