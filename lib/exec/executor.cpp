@@ -163,6 +163,11 @@ struct Executor::Impl {
     return *T_c_b * T_ee_body[arm].inverse() * T_ee_tool[arm];
   }
 
+  geom::Pose seenOrFail(int arm) const {
+    if (const auto T = seenTool(arm)) return *T;
+    throw AttemptFailed{ExecFailure::TrackingLost, fmt::format("arm {}'s adaptor is not tracked", nameOf(arm))};
+  }
+
   void requireTracking(int arm) {
     if (!use_vision) return;
     const double since = now() - std::max(vision->lastSeen(bodyOf(arm)), vision_resumed);
@@ -371,7 +376,8 @@ struct Executor::Impl {
   // camera. The needle's plane (perpendicular to x_d at the nominal grip) is then seen at
   // present_tilt from face-on and the adaptor's markers at 90 deg - present_tilt or less;
   // at the sewing pose itself the camera looks along the needle's plane (edge-on).
-  geom::Pose presentation(int arm) const {
+  // `variant` 1: a second place (farther out, higher) when the first shows no needle.
+  geom::Pose presentation(int arm, int variant = 0) const {
     const Eigen::Vector3d z(0, 0, 1);
     // Beside the mandrel, towards the arm's base, so that the table is behind the needle;
     // the jaws pointing from the arm towards the sewing pose.
@@ -386,7 +392,24 @@ struct Executor::Impl {
     const Eigen::Vector3d y = -e1;
     Eigen::Matrix3d R;
     R << x, y, x.cross(y);
-    return geom::makePose(R, sew + opt.present_offset * side - opt.present_lift * z);
+    const double offset = opt.present_offset + 0.01 * variant, lift = opt.present_lift + 0.02 * variant;
+    return geom::makePose(R, sew + offset * side - lift * z);
+  }
+
+  // Shows the needle at the presentation pose and detects it; a second place when the first
+  // shows none (or loses the adaptor).
+  std::optional<geom::Pose> presentAndDetect(int driver, const geom::Pose& expected, int after_primitive) {
+    for (int variant = 0; variant < 2; ++variant) {
+      try {
+        transitToTool(driver, presentation(driver, variant), nullptr, 3 * prog.tolerances.servo_position,
+                      3 * prog.tolerances.servo_rotation);
+      } catch (const AttemptFailed& f) {
+        if (variant == 1 || (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged)) throw;
+        continue;
+      }
+      if (auto T = detectGrip(driver, expected, after_primitive)) return T;
+    }
+    return std::nullopt;
   }
 
   // The grip a primitive executes with: detected (Full: the driver presents the needle to
@@ -396,15 +419,13 @@ struct Executor::Impl {
   // search range) is adapted to.
   geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when, bool handover = true) {
     if (opt.mode != ExecMode::Full) return expected;
-    const std::optional<geom::Pose> seen = seenTool(driver);
-    if (!seen) requireTracking(driver);
     // Lift the needle clear of the fabric and the mandrel first (servoed, straight up).
-    geom::Pose lifted = *seen;
-    lifted.translation().z() -= opt.present_lift;
-    approach(driver, *seen, lifted, false);
-    transitToTool(driver, presentation(driver), nullptr, 3 * prog.tolerances.servo_position,
-                  3 * prog.tolerances.servo_rotation);
-    const std::optional<geom::Pose> T = detectGrip(driver, expected, after_primitive);
+    if (const std::optional<geom::Pose> seen = seenTool(driver)) {
+      geom::Pose lifted = *seen;
+      lifted.translation().z() -= opt.present_lift;
+      approach(driver, *seen, lifted, false);
+    }
+    const std::optional<geom::Pose> T = presentAndDetect(driver, expected, after_primitive);
     if (!T)
       throw AttemptFailed{ExecFailure::NeedleNotFound,
                           fmt::format("{}: no needle detected in driver {}'s jaws", when, nameOf(driver))};
@@ -433,7 +454,7 @@ struct Executor::Impl {
     const geom::Pose T_c_m_target = st.T_c_m;
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
            ExecFailure::DeliveryNotConverged);
-    const geom::Pose T_c_m = *seenTool(kC);
+    const geom::Pose T_c_m = seenOrFail(kC);
     const geom::Pose T_c_si = T_c_m * st.T_m_s;
     const geom::PoseError e = geom::poseError(T_c_si, T_c_sew());
     rec->delivery_position_error = e.translation;
@@ -499,10 +520,7 @@ struct Executor::Impl {
       transit(kA, P[0].q_nominal.front());
     } else {
       // The needle is shown to the camera on the way from A's home (clear of the mandrel).
-      if (opt.mode == ExecMode::Full) {
-        transitToTool(kA, presentation(kA), nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation);
-        T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1", false);
-      }
+      if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1", false);
       transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
                     prog.tolerances.servo_rotation);
     }
@@ -559,7 +577,7 @@ struct Executor::Impl {
         // (Loosely: the needle's frame for P4 is measured where B stops.)
         transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), opt.loose_factor * prog.tolerances.servo_position,
                       opt.loose_factor * prog.tolerances.servo_rotation);
-        T_c_n_P4 = *seenTool(kB) * g;
+        T_c_n_P4 = seenOrFail(kB) * g;
       } else {
         T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
       }
@@ -627,17 +645,14 @@ struct Executor::Impl {
       phase = "handing the needle back to A";
       geom::Pose g = prog.cycle[2].T_d_n;
       if (opt.mode == ExecMode::Full) {
-        const auto seen = seenTool(kB);
-        if (seen) transitToTool(kB, presentation(kB), nullptr, 3 * prog.tolerances.servo_position,
-                                3 * prog.tolerances.servo_rotation);
-        const auto found = detectGrip(kB, g, 3);
+        const auto found = presentAndDetect(kB, g, 3);
         if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};
         g = *found;
         // Where B hands over: where P3 ends, in the sewing pose's frame.
         transitToTool(kB, T_c_sew() * prog.cycle[2].T_frame_tool.back() * g.inverse(), &prog.cycle[2].q_nominal.back(),
                       prog.tolerances.servo_position, prog.tolerances.servo_rotation);
       }
-      const geom::Pose T_c_n = use_vision ? geom::Pose(*seenTool(kB) * g)
+      const geom::Pose T_c_n = use_vision ? geom::Pose(seenOrFail(kB) * g)
                                           : geom::Pose(T_c_sew() * prog.cycle[2].T_frame_tool.back());
       graspFromB(T_c_n);
     } else if (b_closed) {
@@ -648,10 +663,7 @@ struct Executor::Impl {
     transit(kB, cell.arms[kB].q_home);
     if (opt.mode == ExecMode::Full) {
       // The needle must be in A now.
-      if (const auto seen = seenTool(kA))
-        transitToTool(kA, presentation(kA), nullptr, 3 * prog.tolerances.servo_position,
-                      3 * prog.tolerances.servo_rotation);
-      if (!detectGrip(kA, prog.cycle[0].T_d_n, 0))
+      if (!presentAndDetect(kA, prog.cycle[0].T_d_n, 0))
         throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
     }
     transit(kA, cell.arms[kA].q_home);
