@@ -61,12 +61,6 @@ std::optional<geom::Pose> CellVision::pose(Body b, double t) const {
   return f.predict(t).T_c_b;
 }
 
-void CellVision::resetFilters() {
-  for (auto& f : filters_) f.reset();
-  left_->reset();
-  if (right_) right_->reset();
-}
-
 vision::NeedleDetection CellVision::detectNeedle(Body driver, const vision::NeedleModel& needle,
                                                  const vision::JawModel& jaws) const {
   vision::NeedleDetection none;

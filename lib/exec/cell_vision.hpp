@@ -54,7 +54,6 @@ class CellVision {
   // (a measurement accepted within the filter's coast time).
   std::optional<geom::Pose> pose(Body b, double t) const;
   double lastSeen(Body b) const { return last_seen_[static_cast<int>(b)]; }
-  void resetFilters();
   void resetFilter(Body b) { filters_[static_cast<int>(b)].reset(); }
 
   // The needle in a driver's jaws in the newest processed frame, with the jaw pose from the
@@ -62,7 +61,6 @@ class CellVision {
   // (its grip_angle sets the nominal grip the offsets are relative to).
   vision::NeedleDetection detectNeedle(Body driver, const vision::NeedleModel& needle,
                                        const vision::JawModel& jaws) const;
-  const cell::StereoFrame* lastFrame() const { return have_frame_ ? &last_frame_ : nullptr; }
 
   const vision::StereoCamera& camera() const { return camera_; }
   const std::vector<vision::MarkerBody>& bodies() const { return bodies_; }

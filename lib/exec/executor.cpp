@@ -583,12 +583,10 @@ struct Executor::Impl {
       }
     }
     graspFromB(T_c_n_P4);
-    const geom::Pose T_c_dA_P4_end = seenTool(kA).value_or(T_c_n_P4 * P[3].T_frame_tool.back());
     phase = "needle in A after P4";
     // P5 carries the needle through free space back to the cycle's start with the expected
     // grip: the grip is detected again before the next P1, where it matters.
     const geom::Pose T_dA_n5 = P[4].T_d_n;
-    (void)T_c_dA_P4_end;
     phase = "P5";
     follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); });
 
