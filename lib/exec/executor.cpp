@@ -55,23 +55,24 @@ struct Unrecoverable {
 Body bodyOf(int arm) { return arm == kC ? Body::Mandrel : arm == kA ? Body::DriverA : Body::DriverB; }
 char nameOf(int arm) { return "ABC"[arm]; }
 
+// Where executed time tau falls on the reference's time axis: step k and the fraction s
+// towards step k + 1 (clamped to the ends).
+std::pair<std::size_t, double> locate(const std::vector<double>& t, double tau) {
+  if (tau <= t.front()) return {0, 0.0};
+  if (tau >= t.back()) return {t.size() - 1, 0.0};
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tau) - t.begin()) - 1;
+  return {k, (tau - t[k]) / (t[k + 1] - t[k])};
+}
+
 // The reference's mean pose at executed time tau (s from the reference's start).
 geom::Pose sample(const program::Reference& r, double tau) {
-  if (tau <= r.t.front()) return r.T_frame_tool.front();
-  if (tau >= r.t.back()) return r.T_frame_tool.back();
-  const auto it = std::upper_bound(r.t.begin(), r.t.end(), tau);
-  const std::size_t k = static_cast<std::size_t>(it - r.t.begin());
-  const double s = (tau - r.t[k - 1]) / (r.t[k] - r.t[k - 1]);
-  return geom::interpolate(r.T_frame_tool[k - 1], r.T_frame_tool[k], s);
+  const auto [k, s] = locate(r.t, tau);
+  return s == 0.0 ? r.T_frame_tool[k] : geom::interpolate(r.T_frame_tool[k], r.T_frame_tool[k + 1], s);
 }
 
 Eigen::VectorXd sampleJoints(const program::Reference& r, double tau) {
-  if (tau <= r.t.front()) return r.q_nominal.front();
-  if (tau >= r.t.back()) return r.q_nominal.back();
-  const auto it = std::upper_bound(r.t.begin(), r.t.end(), tau);
-  const std::size_t k = static_cast<std::size_t>(it - r.t.begin());
-  const double s = (tau - r.t[k - 1]) / (r.t[k] - r.t[k - 1]);
-  return (1 - s) * r.q_nominal[k - 1] + s * r.q_nominal[k];
+  const auto [k, s] = locate(r.t, tau);
+  return s == 0.0 ? r.q_nominal[k] : Eigen::VectorXd((1 - s) * r.q_nominal[k] + s * r.q_nominal[k + 1]);
 }
 
 double median(std::vector<double> v) {
