@@ -5,6 +5,7 @@
 // for every attempt (stitch size, entry/exit points, the paper's failure causes).
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "cell/io.hpp"
@@ -68,6 +69,59 @@ class SimScorer : public exec::AttemptScorer {
   Eigen::Vector3d entry_s0_;
 };
 
+// --trace: per control period of a servoed reference, what the executor believed against the
+// simulator's truth, in the true slot frame (mm, deg): the slot as measured, the tool's
+// commanded pose against its true pose, the grip used against the true grip and, for
+// needle references, the needle's tip and centre as intended and as they truly are.
+class SimTracer {
+ public:
+  SimTracer(const std::string& path, std::shared_ptr<sim::SimWorld> world, const design::DesignTruth& truth)
+      : out_(path), world_(std::move(world)), truth_(truth) {
+    if (!out_) throw InputError(path, "", "cannot be written");
+    out_ << "t,phase,arm,slot,slot_dx,slot_dy,slot_dz,slot_deg,tool_dx,tool_dy,tool_dz,tool_deg,grip_mm,grip_deg,"
+            "tip_x,tip_y,tip_z,tip_true_x,tip_true_y,tip_true_z,centre_true_x,centre_true_y,centre_true_z,"
+            "centre_x,centre_y,centre_z\n";
+  }
+  void operator()(const exec::TraceSample& ts) {
+    const design::TruthSlot* slot = nullptr;
+    for (const auto& s : truth_.slots)
+      if (s.id == ts.slot) slot = &s;
+    if (!slot) return;
+    const sim::SimWorld& w = *world_;
+    const geom::Pose T_c_w = w.cell().camera.T_w_c.inverse();
+    const geom::Pose T_s_c = (T_c_w * w.T_w_m() * slot->T_m_s).inverse();
+    const geom::Pose T_c_tool = ts.arm == 2 ? geom::Pose(T_c_w * w.T_w_m()) : geom::Pose(T_c_w * w.T_w_d(ts.arm));
+    const geom::Pose slot_err = T_s_c * ts.T_c_si;                            // identity when exact
+    const Eigen::Vector3d tool_d = T_s_c.linear() * (ts.T_c_tool_target.translation() - T_c_tool.translation());
+    const double tool_deg = geom::poseError(ts.T_c_tool_target, T_c_tool).rotation * 180 / M_PI;
+    out_ << fmt::format("{:.3f},{},{},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.4f},{:.4f},{:.4f},{:.3f}", ts.t, ts.phase,
+                        "ABC"[ts.arm], ts.slot, 1e3 * slot_err.translation().x(), 1e3 * slot_err.translation().y(),
+                        1e3 * slot_err.translation().z(), Eigen::AngleAxisd(slot_err.linear()).angle() * 180 / M_PI,
+                        1e3 * tool_d.x(), 1e3 * tool_d.y(), 1e3 * tool_d.z(), tool_deg);
+    if (ts.needle_reference && ts.arm < 2 && w.holds(ts.arm)) {
+      const vision::NeedleModel& nm = w.options().needle;
+      const geom::Pose T_d_n_true = w.T_d_n(ts.arm);
+      const geom::PoseError g = geom::poseError(ts.T_d_n, T_d_n_true);
+      // Intended: the reference in the measured slot; true: the needle in the true slot.
+      const geom::Pose T_si_n = ts.T_c_si.inverse() * ts.T_c_tool_target * ts.T_d_n;
+      const geom::Pose T_s_n_true = T_s_c * T_c_tool * T_d_n_true;
+      const Eigen::Vector3d tip = 1e3 * (T_si_n * nm.tip()), tip_t = 1e3 * (T_s_n_true * nm.tip());
+      const Eigen::Vector3d c = 1e3 * T_si_n.translation(), c_t = 1e3 * T_s_n_true.translation();
+      out_ << fmt::format(",{:.4f},{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}",
+                          1e3 * g.translation, g.rotation * 180 / M_PI, tip.x(), tip.y(), tip.z(), tip_t.x(), tip_t.y(),
+                          tip_t.z(), c_t.x(), c_t.y(), c_t.z(), c.x(), c.y(), c.z());
+    } else {
+      out_ << ",,,,,,,,,,,,,,";
+    }
+    out_ << "\n";
+  }
+
+ private:
+  std::ofstream out_;
+  std::shared_ptr<sim::SimWorld> world_;
+  const design::DesignTruth& truth_;
+};
+
 std::string resolveNear(const std::string& path, const std::string& near_file) {
   if (path.empty() || std::filesystem::exists(path)) return path;
   const std::filesystem::path p(path);
@@ -80,7 +134,7 @@ std::string resolveNear(const std::string& path, const std::string& near_file) {
 
 Run addRunCommand(CLI::App& app) {
   struct Args {
-    std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full";
+    std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full", trace;
     unsigned seed = 1;
     int stitches = -1, supersample = 2;
     bool puncture = false;
@@ -108,6 +162,9 @@ Run addRunCommand(CLI::App& app) {
   app.add_option("--sim-needle-offset", a->needle_offset,
                  "Simulated cell: the needle's initial grip in driver A, offset from the nominal: tx (mm), rx, ry, rz (deg)")
       ->expected(4);
+  app.add_option("--sim-trace", a->trace,
+                 "Simulated cell: write a CSV of the executor's belief against the ground truth at every control period "
+                 "of a servoed reference (for diagnosis)");
   app.add_option("--sim-supersample", a->supersample, "Simulated camera: renderer samples per pixel and axis")
       ->check(CLI::Range(1, 4));
   return [a](const Console& con) {
@@ -187,6 +244,11 @@ Run addRunCommand(CLI::App& app) {
     exec::RunCallbacks cb;
     cb.stop_requested = [] { return g_stop != 0; };
     cb.scorer = &scorer;
+    std::optional<SimTracer> tracer;
+    if (!a->trace.empty()) {
+      tracer.emplace(a->trace, simcell.world, truth);
+      cb.trace = [&](const exec::TraceSample& ts) { (*tracer)(ts); };
+    }
     const std::size_t total = todo.stitches.size();
     cb.attempt_finished = [&](const exec::AttemptRecord& r) {
       std::string what = r.score ? (r.score->success ? fmt::format("success, stitch {:.2f} mm", 1e3 * r.score->stitch_size)

@@ -102,6 +102,7 @@ struct Executor::Impl {
   AttemptRecord* rec = nullptr;
   vision::NeedleModel needle;  // the needle the program's grips were learned with
   std::string phase;           // what the attempt is doing (for failure messages)
+  geom::Pose trace_T_c_si = geom::Pose::Identity();  // the attempt's measured slot (traced)
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
@@ -287,14 +288,26 @@ struct Executor::Impl {
   }
 
   // Follows a reference: the tool's camera pose from the reference pose at each period.
+  // `T_d_n`: the grip a needle reference is mapped through (traced only).
   template <class Map>
-  void follow(int arm, const program::Reference& ref, Map map) {
+  void follow(int arm, const program::Reference& ref, Map map, const geom::Pose* T_d_n = nullptr) {
     const double t0 = now();
     for (double tau = 0; tau < ref.duration + 1e-9; tau += opt.control_period) {
+      if (cb && cb->trace) {
+        TraceSample ts;
+        ts.t = now();
+        ts.phase = phase;
+        ts.arm = arm;
+        ts.slot = rec ? rec->slot : -1;
+        ts.T_c_tool_target = map(sample(ref, tau));
+        ts.T_c_si = trace_T_c_si;
+        if (T_d_n) ts.T_d_n = *T_d_n, ts.needle_reference = true;
+        cb->trace(ts);
+      }
       if (opt.mode == ExecMode::Replay) {
-        commandJoints(arm, sampleJoints(ref, tau + opt.control_period), opt.control_period);
+        commandJoints(arm, sampleJoints(ref, tau + opt.control_period + opt.arm_lag), opt.control_period);
       } else {
-        commandTool(arm, map(sample(ref, tau + opt.control_period)), opt.control_period);
+        commandTool(arm, map(sample(ref, tau + opt.control_period + opt.arm_lag)), opt.control_period);
         requireTracking(arm);
       }
       tick(t0 + tau + opt.control_period);
@@ -475,7 +488,7 @@ struct Executor::Impl {
     if (!use_vision) return;
     const double t0 = now();
     for (double t = opt.control_period; t < opt.approach_time + 1e-9; t += opt.control_period) {
-      commandTool(arm, geom::interpolate(from, to, t / opt.approach_time), opt.control_period);
+      commandTool(arm, geom::interpolate(from, to, std::min(1.0, (t + opt.arm_lag) / opt.approach_time)), opt.control_period);
       tick(t0 + t);
     }
     const double f = precise ? 1.0 : opt.loose_factor;
@@ -511,6 +524,7 @@ struct Executor::Impl {
     // 1. Slot delivery.
     phase = "delivery";
     const geom::Pose T_c_si = deliver(st);
+    trace_T_c_si = T_c_si;
     if (use_vision) wait(opt.vision_warmup);
 
     // 2. P1: the needle in A, in the slot frame.
@@ -536,7 +550,7 @@ struct Executor::Impl {
       transitToTool(kB, backedOff(T_c_dB_P2), &P[1].q_nominal.front(), 3 * prog.tolerances.servo_position,
                     3 * prog.tolerances.servo_rotation);
     phase = "P1";
-    follow(kA, P[0], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
+    follow(kA, P[0], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); }, &T_dA_n);
     if (opt.puncture_only) {
       phase = "withdrawing the needle";
       // The puncture task: withdraw along P1 reversed, and stop there.
@@ -565,7 +579,7 @@ struct Executor::Impl {
     // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
     const geom::Pose T_dB_n = P[2].T_d_n;
     phase = "P3";
-    follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); });
+    follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); }, &T_dB_n);
 
     // 4. P4: driver A in the needle frame (the needle held by B, as seen now).
     phase = "needle in B after P3";

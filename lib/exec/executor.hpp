@@ -60,6 +60,9 @@ struct ExecOptions {
   ExecMode mode = ExecMode::Full;
   double control_period = 0.02;     // s, set-points streamed to the arms
   double settle_timeout = 2.0;      // s to converge at a primitive's end or a delivery
+  // s, how far the arms' joints lag behind a streamed ramp of set-points (their position
+  // controller's velocity lag); references are commanded this far ahead.
+  double arm_lag = 0.067;
   double transit_speed = 0.6;       // rad/s, joint-space moves between references
   double min_transit = 0.5;         // s, shortest transit
   double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
@@ -90,8 +93,23 @@ class AttemptScorer {
   virtual std::optional<AttemptScore> score(const program::Stitch& stitch, double t_begin, double t_end) = 0;
 };
 
+// What the executor believes at one control period of a servoed reference (for tracing
+// against a simulator's ground truth): the tool's commanded pose, the measured slot and the
+// grip the reference is mapped through (identity for references of the driver itself).
+struct TraceSample {
+  double t = 0;                 // s, cell clock
+  std::string phase;            // P1 .. P5
+  int arm = 0;                  // 0 = A, 1 = B, 2 = C
+  int slot = -1;
+  geom::Pose T_c_tool_target;   // camera frame
+  geom::Pose T_c_si;            // the slot as measured at delivery
+  geom::Pose T_d_n = geom::Pose::Identity();  // the grip used (needle references)
+  bool needle_reference = false;
+};
+
 struct RunCallbacks {
   std::function<bool()> stop_requested;                       // polled every control period
+  std::function<void(const TraceSample&)> trace;              // every period of a reference
   std::function<void(const StitchOutcome&)> stitch_finished;  // e.g. the journal
   std::function<void(const AttemptRecord&)> attempt_finished; // e.g. progress
   AttemptScorer* scorer = nullptr;
