@@ -134,7 +134,7 @@ std::string resolveNear(const std::string& path, const std::string& near_file) {
 
 Run addRunCommand(CLI::App& app) {
   struct Args {
-    std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full", trace;
+    std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full", trace, faults;
     unsigned seed = 1;
     int stitches = -1, supersample = 2;
     bool puncture = false;
@@ -167,6 +167,10 @@ Run addRunCommand(CLI::App& app) {
                  "of a servoed reference (for diagnosis)");
   app.add_option("--sim-supersample", a->supersample, "Simulated camera: renderer samples per pixel and axis")
       ->check(CLI::Range(1, 4));
+  app.add_option("--sim-faults", a->faults,
+                 "Simulated cell: inject the faults of FILE (stentsew: sim-faults/1: unresponsive arms, needle drivers "
+                 "or force sensor, refused commands, force spikes, camera dropouts, occluded markers; times on the "
+                 "cell clock, the progress lines' t)");
   return [a](const Console& con) {
     // Everything is validated before anything moves.
     const program::Program prog = program::readProgram(a->program);
@@ -209,6 +213,7 @@ Run addRunCommand(CLI::App& app) {
     // The drivers: the built-in simulated cell.
     const std::string noise_path = a->noise.empty() ? sim::defaultSimNoisePath() : a->noise;
     const sim::SimNoise noise = sim::readSimNoise(noise_path);
+    const sim::SimFaults faults = a->faults.empty() ? sim::SimFaults{} : sim::readSimFaults(a->faults);
     std::string truth_path = a->truth;
     if (truth_path.empty()) {
       const plan::PlanFile plan = plan::readPlan(resolveNear(prog.plan.path, a->program));
@@ -230,6 +235,7 @@ Run addRunCommand(CLI::App& app) {
     }
     sim::SimCell simcell = sim::makeSimCell(cellc, noise, truth, a->seed, so,
                                             vision::readStereoCalibration(cellc.camera.calibration), camo);
+    simcell.world->faults() = faults;
     SimScorer scorer(simcell.world, prog);
 
     if (!a->report.empty()) std::filesystem::create_directories(a->report);

@@ -1,5 +1,6 @@
 #include "sim/io.hpp"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "cell/io.hpp"
@@ -55,7 +56,90 @@ SimNoise readNoise(const YamlView& root) {
   return n;
 }
 
+FaultWindow readWindow(const YamlView& v) {
+  const Eigen::VectorXd w = v.asVector(2);
+  if (w[0] < 0) v.fail("a window [from, until] must start at t >= 0 s");
+  if (!(w[0] < w[1])) {
+    char found[96];
+    std::snprintf(found, sizeof found, "[%g, %g]", w[0], w[1]);
+    v.fail(std::string("a window [from, until] must have from < until (found ") + found + ")");
+  }
+  FaultWindow f;
+  f.from = w[0];
+  f.until = w[1];
+  return f;
+}
+
+std::string list(const std::string& names) {
+  std::string s;
+  for (char c : names) s += (s.empty() ? "" : ", ") + std::string(1, c);
+  return s;
+}
+
+// A map from device names ("A", "B", ...) to values read by `read(view, index)`.
+template <class Read>
+void readPerDevice(const YamlView& root, const char* key, const char* names, const char* what, Read&& read) {
+  if (!root.has(key)) return;
+  const YamlView v = root[key];
+  if (!v.node().IsMap()) v.fail(std::string("expected a map from ") + what + " names (" + names + ") to values");
+  const std::string valid(names);
+  for (const auto& kv : v.node()) {
+    const std::string name = kv.first.as<std::string>("");
+    const std::size_t i = name.size() == 1 ? valid.find(name[0]) : std::string::npos;
+    if (i == std::string::npos)
+      throw InputError(v.file(), v.path() + "." + name + " (line " + std::to_string(kv.first.Mark().line + 1) + ")",
+                       "unknown " + std::string(what) + " '" + name + "' (expected one of " + list(valid) + ")");
+    read(v[name], static_cast<int>(i));
+  }
+}
+
+SimFaults readFaults(const YamlView& root) {
+  root.requireHeader("sim-faults", 1);
+  root.allowKeys({"arm_unresponsive", "arm_refuse_commands", "needle_driver_unresponsive", "force_unresponsive",
+                  "force_spike", "camera_dropout", "occlusions"});
+  SimFaults f;
+  readPerDevice(root, "arm_unresponsive", "ABC", "arm",
+                [&](const YamlView& v, int i) { f.arm_unresponsive[i] = readWindow(v); });
+  readPerDevice(root, "arm_refuse_commands", "ABC", "arm",
+                [&](const YamlView& v, int i) { f.arm_refuse_commands[i] = v.asInt(0, 1000000); });
+  readPerDevice(root, "needle_driver_unresponsive", "AB", "needle driver",
+                [&](const YamlView& v, int i) { f.needle_driver_unresponsive[i] = readWindow(v); });
+  if (root.has("force_unresponsive")) f.force_unresponsive = readWindow(root["force_unresponsive"]);
+  if (root.has("force_spike")) {
+    const YamlView v = root["force_spike"];
+    if (!v.node().IsMap()) v.fail("expected a map {window: [from, until], force: [fx, fy, fz]}");
+    v.allowKeys({"window", "force"});
+    f.force_spike = readWindow(v["window"]);
+    if (v.has("force")) f.spike_force = v["force"].asVector(3);
+  }
+  if (root.has("camera_dropout")) f.camera_dropout = readWindow(root["camera_dropout"]);
+  if (root.has("occlusions")) {
+    const YamlView occlusions = root["occlusions"];
+    for (std::size_t k = 0; k < occlusions.size(); ++k) {
+      const YamlView o = occlusions.at(k);
+      if (!o.node().IsMap()) o.fail("expected a map {markers: [ids], window: [from, until]}");
+      o.allowKeys({"markers", "window"});
+      SimFaults::Occlusion occ;
+      const YamlView ids = o["markers"];
+      for (std::size_t j = 0; j < ids.size(); ++j) occ.marker_ids.push_back(ids.at(j).asInt(0, 1 << 20));
+      if (occ.marker_ids.empty()) ids.fail("expected at least one marker id");
+      occ.window = readWindow(o["window"]);
+      f.occlusions.push_back(std::move(occ));
+    }
+  }
+  return f;
+}
+
 }  // namespace
+
+SimFaults readSimFaults(const std::string& path) {
+  return readFaults(YamlView(geom::loadYamlFile(path), path));
+}
+
+SimFaults parseSimFaults(const std::string& yaml_text, const std::string& file) {
+  const YAML::Node node = geom::parseYamlText(yaml_text, file);
+  return readFaults(YamlView(node, file));
+}
 
 SimNoise readSimNoise(const std::string& path) {
   return readNoise(YamlView(geom::loadYamlFile(path), path));
