@@ -2,6 +2,8 @@ stentsew_add_test(exec_test arm_history_test.cpp hand_eye_correction_test.cpp ne
   LIBS stentsew_exec stentsew_vision stentsew_geom fmt::fmt yaml-cpp)
 stentsew_add_test(run_cli_test run_cli_test.cpp LIBS stentsew_exec fmt::fmt yaml-cpp)
 add_dependencies(run_cli_test stentsew)
+stentsew_add_test(run_fault_test run_fault_test.cpp LIBS stentsew_exec fmt::fmt yaml-cpp)
+add_dependencies(run_fault_test stentsew)
 
 # The executor never sees the simulator's ground truth: lib/exec links and includes nothing
 # of lib/sim (checked on the target's link interface and on the sources' includes).

@@ -1,0 +1,335 @@
+// stentsew run with faults injected into the simulated cell (--sim-faults, stentsew:
+// sim-faults/1): an arm that stops answering, refused commands, a needle driver that stops
+// answering, a force spike during the tension pull (record-and-replay mode: no camera, fast),
+// a camera dropout and occluded markers (full mode, the puncture task, one sample per pixel).
+// For each: the exit code (0 when the executor recovered - restored the cycle's initial
+// state and retried - and the run completed, 4 when it stopped the run), one line saying
+// what happened, the journal intact (the stitches finished before the fault are exactly
+// those of a fault-free run with the same seed: the simulation is deterministic), and
+// --resume continuing with the next stitch.
+//
+// The fault windows are placed from a fault-free run's --sim-trace (the times of each
+// servoed reference P1..P5), so they bite where intended whatever the executor's timing.
+// The full-mode runs are resumed in replay mode: what --resume must do (continue the journal)
+// does not depend on the mode, and full-mode sewing of the second slot fails without any
+// fault for this seed (the needle is lost and the run aborts), which is not under test here.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "exec/io.hpp"
+#include "support/run_cli.hpp"
+#include "support/shapes.hpp"
+
+namespace stentsew::exec {
+namespace {
+
+using testing::runCli;
+using testing::slurp;
+
+constexpr const char* kSeed = " --seed 3";
+constexpr const char* kReplay = " --mode replay";
+constexpr const char* kFull = " --puncture-only --sim-supersample 1";
+
+struct Fixture {
+  std::string dir, program;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.dir = testing::tempDir("run_fault");
+    const std::string src = STENTSEW_SOURCE_DIR;
+    auto check = [&](const std::string& args) {
+      const auto r = runCli(args + " --quiet", x.dir);
+      if (r.code != 0) throw std::runtime_error(args + ": " + r.err);
+    };
+    check("design '" + src + "/designs/A.yaml' -o '" + x.dir + "/A.stl'");
+    check("plan '" + x.dir + "/A.stl' -o '" + x.dir + "/A.plan.yaml'");
+    check("learn '" + src + "/demos' -o '" + x.dir + "/primitives.yaml'");
+    x.program = x.dir + "/A.program.yaml";
+    check("compile '" + x.dir + "/A.plan.yaml' '" + x.dir + "/primitives.yaml' -o '" + x.program + "'");
+    return x;
+  }();
+  return f;
+}
+
+std::string fresh(const std::string& name) {
+  const std::string d = fixture().dir + "/" + name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// One servoed reference as executed: its phase (P1 .. P5, "withdrawing the needle"), the
+// arm and the cell-clock times of its first and last control period.
+struct Phase {
+  std::string name;
+  char arm = 'A';
+  double from = 0, until = 0;
+};
+
+std::vector<Phase> readPhases(const std::string& trace_csv) {
+  std::ifstream in(trace_csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<Phase> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string t, phase, arm;
+    std::getline(ss, t, ',');
+    std::getline(ss, phase, ',');
+    std::getline(ss, arm, ',');
+    const double time = std::stod(t);
+    if (out.empty() || out.back().name != phase || out.back().arm != arm[0] || time > out.back().until + 0.1)
+      out.push_back({phase, arm[0], time, time});
+    out.back().until = time;
+  }
+  return out;
+}
+
+// A fault-free run: its journal and the references it executed.
+struct Baseline {
+  Journal journal;
+  std::vector<Phase> phases;
+  // The first execution of `phase` in the first attempt of stitch `stitch`.
+  Phase find(int stitch, const std::string& phase) const {
+    const AttemptRecord& a = journal.stitches.at(stitch).attempts.at(0);
+    for (const Phase& p : phases)
+      if (p.name == phase && p.from >= a.t_begin && p.until <= a.t_end) return p;
+    throw std::runtime_error("the fault-free run has no " + phase + " in stitch " + std::to_string(stitch));
+  }
+};
+
+Baseline baseline(const std::string& name, const std::string& mode_args, int stitches) {
+  const std::string dir = fresh(name);
+  const auto r = runCli("run '" + fixture().program + "'" + mode_args + kSeed + " --stitches " + std::to_string(stitches) +
+                            " --journal '" + dir + "/j.yaml' --sim-trace '" + dir + "/trace.csv'",
+                        dir);
+  if (r.code != 0) throw std::runtime_error("the fault-free run failed: " + r.err);
+  return {readJournal(dir + "/j.yaml"), readPhases(dir + "/trace.csv")};
+}
+
+// Two stitches sewn in record-and-replay mode.
+const Baseline& replayBaseline() {
+  static const Baseline b = baseline("baseline_replay", kReplay, 2);
+  return b;
+}
+// One stitch of the puncture task in full mode.
+const Baseline& fullBaseline() {
+  static const Baseline b = baseline("baseline_full", kFull, 1);
+  return b;
+}
+
+std::string window(double from, double until) { return "[" + std::to_string(from) + ", " + std::to_string(until) + "]"; }
+
+struct FaultRun {
+  std::string dir, journal, mode_args;
+  testing::CliResult result;
+};
+
+FaultRun runWithFaults(const std::string& name, const std::string& faults, const std::string& mode_args, int stitches) {
+  FaultRun f;
+  f.dir = fresh(name);
+  f.journal = f.dir + "/j.yaml";
+  f.mode_args = mode_args;
+  std::ofstream(f.dir + "/faults.yaml") << "stentsew: sim-faults/1\n" << faults << "\n";
+  f.result = runCli("run '" + fixture().program + "'" + mode_args + kSeed + " --stitches " + std::to_string(stitches) +
+                        " --journal '" + f.journal + "' --sim-faults '" + f.dir + "/faults.yaml'",
+                    f.dir);
+  return f;
+}
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> v;
+  std::stringstream ss(text);
+  for (std::string l; std::getline(ss, l);) v.push_back(l);
+  return v;
+}
+
+// The progress line of an attempt ("stitch 2/2 (slot 1), attempt 1: ...").
+std::string progressLine(const std::string& out, int stitch, int total, int attempt) {
+  const std::string head = "stitch " + std::to_string(stitch + 1) + "/" + std::to_string(total) + " (slot ";
+  const std::string at = "attempt " + std::to_string(attempt + 1) + ":";
+  for (const auto& l : splitLines(out))
+    if (l.rfind(head, 0) == 0 && l.find(at) != std::string::npos) return l;
+  return "";
+}
+
+void expectContainsAll(const std::string& text, std::initializer_list<const char*> words) {
+  for (const char* w : words) EXPECT_NE(text.find(w), std::string::npos) << "'" << w << "' not in: " << text;
+}
+
+// The run stopped: exit 4 and exactly one line on stderr, the error, with `words` in it.
+void expectStoppedWithOneLine(const FaultRun& f, std::initializer_list<const char*> words) {
+  EXPECT_EQ(f.result.code, 4) << f.result.out << f.result.err;
+  const auto err = splitLines(f.result.err);
+  ASSERT_EQ(err.size(), 1u) << f.result.err;
+  EXPECT_EQ(err[0].rfind("stentsew: error: ", 0), 0u) << err[0];
+  expectContainsAll(err[0], words);
+}
+
+// The run recovered and completed: exit 0, nothing on stderr.
+void expectCompleted(const FaultRun& f) {
+  EXPECT_EQ(f.result.code, 0) << f.result.out << f.result.err;
+  EXPECT_EQ(f.result.err, "");
+}
+
+// The journal reads without warnings, has `stitches` stitches in order, and the first
+// `unaffected` of them are exactly the fault-free run's.
+Journal expectJournalIntact(const FaultRun& f, const Baseline& base, std::size_t stitches, std::size_t unaffected) {
+  const Journal j = readJournal(f.journal);
+  EXPECT_TRUE(j.warnings.empty()) << j.warnings.front();
+  EXPECT_EQ(j.stitches.size(), stitches);
+  for (std::size_t i = 0; i < j.stitches.size(); ++i) EXPECT_EQ(j.stitches[i].stitch, static_cast<int>(i));
+  for (std::size_t i = 0; i < std::min(unaffected, j.stitches.size()); ++i)
+    EXPECT_EQ(stitchLine(j.stitches[i]), stitchLine(base.journal.stitches.at(i))) << "stitch " << i;
+  return j;
+}
+
+// --resume (without faults) sews the next stitch: exit 0, the journal's earlier lines
+// untouched, one stitch appended, none of the journaled ones sewn again. `mode_args`: the
+// resumed run's mode (default: the faulty run's).
+void expectResumes(const FaultRun& f, std::string mode_args = "") {
+  if (mode_args.empty()) mode_args = f.mode_args;
+  const std::string before = slurp(f.journal);
+  const std::size_t done = readJournal(f.journal).stitches.size();
+  const bool aborted = readJournal(f.journal).stitches.back().result == StitchOutcome::Result::Aborted;
+  const auto r = runCli("run '" + fixture().program + "'" + mode_args + kSeed + " --stitches 1 --resume '" + f.journal + "'",
+                        f.dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  if (aborted) {
+    EXPECT_NE(r.err.find("aborted at stitch"), std::string::npos) << r.err;
+  }
+  for (std::size_t k = 1; k <= done; ++k)
+    EXPECT_EQ(r.out.find("stitch " + std::to_string(k) + "/"), std::string::npos) << "stitch " << k << " again:\n" << r.out;
+  EXPECT_NE(r.out.find("stitch " + std::to_string(done + 1) + "/"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(f.journal).substr(0, before.size()), before);
+  const Journal j = readJournal(f.journal);
+  EXPECT_TRUE(j.warnings.empty());
+  ASSERT_EQ(j.stitches.size(), done + 1);
+  EXPECT_EQ(j.stitches.back().stitch, static_cast<int>(done));
+}
+
+// Arm B stops answering in the middle of P2 of the second stitch and does not come back
+// before the executor would restore the cycle: the run stops, the first stitch is kept.
+TEST(RunFaults, AnArmThatStopsAnsweringStopsTheRun) {
+  const Baseline& base = replayBaseline();
+  const Phase p2 = base.find(1, "P2");
+  ASSERT_EQ(p2.arm, 'B');
+  const FaultRun f =
+      runWithFaults("arm", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 3.3) + "}", kReplay, 2);
+  expectStoppedWithOneLine(f, {"arm B", "timeout", "no answer"});
+  const std::string line = progressLine(f.result.out, 1, 2, 0);
+  expectContainsAll(line, {"driver fault", "P2", "arm B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1);
+  ASSERT_EQ(j.stitches.size(), 2u);
+  EXPECT_EQ(j.stitches[1].result, StitchOutcome::Result::Aborted);
+  ASSERT_EQ(j.stitches[1].attempts.size(), 1u);
+  EXPECT_EQ(j.stitches[1].attempts[0].failure, ExecFailure::DriverFault);
+  EXPECT_GE(j.stitches[1].attempts[0].t_end, p2.from + 0.3);
+  expectResumes(f);
+}
+
+// Arm C refuses its first command (the first stitch's delivery): the attempt fails, the
+// cycle is restored and the stitch retried.
+TEST(RunFaults, ARefusedCommandIsRetried) {
+  const Baseline& base = replayBaseline();
+  const FaultRun f = runWithFaults("refused", "arm_refuse_commands: {C: 1}", kReplay, 1);
+  expectCompleted(f);
+  const std::string line = progressLine(f.result.out, 0, 1, 0);
+  expectContainsAll(line, {"driver fault", "delivery", "arm C", "refused"});
+  const Journal j = expectJournalIntact(f, base, 1, 0);
+  ASSERT_EQ(j.stitches.size(), 1u);
+  const auto& at = j.stitches[0].attempts;
+  ASSERT_GE(at.size(), 2u) << "not retried";
+  EXPECT_EQ(at[0].failure, ExecFailure::DriverFault);
+  EXPECT_NE(at[1].failure, ExecFailure::DriverFault) << at[1].message;
+  EXPECT_FALSE(progressLine(f.result.out, 0, 1, 1).empty()) << f.result.out;
+  expectResumes(f);
+}
+
+// Needle driver B stops answering when it should close on the needle (between the end of
+// P1 and P2) in the second stitch: the run stops.
+TEST(RunFaults, ANeedleDriverThatStopsAnsweringStopsTheRun) {
+  const Baseline& base = replayBaseline();
+  const Phase p1 = base.find(1, "P1"), p2 = base.find(1, "P2");
+  const FaultRun f = runWithFaults(
+      "needle_driver", "needle_driver_unresponsive: {B: " + window(p1.until, p2.from + 3.0) + "}", kReplay, 2);
+  expectStoppedWithOneLine(f, {"needle driver B", "timeout", "no answer"});
+  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "needle driver B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1);
+  ASSERT_EQ(j.stitches.size(), 2u);
+  EXPECT_EQ(j.stitches[1].result, StitchOutcome::Result::Aborted);
+  ASSERT_FALSE(j.stitches[1].attempts.empty());
+  EXPECT_EQ(j.stitches[1].attempts[0].failure, ExecFailure::DriverFault);
+  expectResumes(f);
+}
+
+// A 50 N spike in the force readings while A pulls the thread (after P5) in the second
+// stitch: the pull stops at once (above the force limit), the cycle is restored and the
+// stitch retried; the retry's pull is not disturbed.
+TEST(RunFaults, AForceSpikeDuringTheTensionStopsThePullAndIsRetried) {
+  const Baseline& base = replayBaseline();
+  const Phase p5 = base.find(1, "P5");
+  const double limit = 10.0;  // N: the compiled program's force_limit (5 x the 2 N threshold)
+  const FaultRun f = runWithFaults(
+      "force", "force_spike: {window: " + window(p5.until, p5.until + 1.5) + ", force: [0, 0, 50]}", kReplay, 2);
+  expectCompleted(f);
+  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"tension", "above the limit"});
+  const Journal j = expectJournalIntact(f, base, 2, 1);
+  ASSERT_EQ(j.stitches.size(), 2u);
+  const auto& at = j.stitches[1].attempts;
+  ASSERT_GE(at.size(), 2u) << "not retried";
+  EXPECT_EQ(at[0].failure, ExecFailure::TensionOutOfRange);
+  EXPECT_GT(at[0].tension_force, limit);
+  EXPECT_GE(at[0].t_end, p5.until);
+  EXPECT_LE(at[0].t_end, p5.until + 1.5 + 0.1);  // stopped within the spike
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_LE(at[k].tension_force, limit) << "attempt " << k;
+  expectResumes(f);
+}
+
+// The camera delivers no frame for 1.5 s during P1 (full mode): the driver is not tracked,
+// the attempt stops, the cycle is restored (the needle is found in A again, with the camera
+// back) and the stitch retried.
+TEST(RunFaults, ACameraDropoutLosesTrackingAndTheStitchIsRetried) {
+  const Baseline& base = fullBaseline();
+  const Phase p1 = base.find(0, "P1");
+  const FaultRun f = runWithFaults("camera", "camera_dropout: " + window(p1.from + 1.0, p1.from + 2.5), kFull, 1);
+  expectCompleted(f);
+  expectContainsAll(progressLine(f.result.out, 0, 1, 0), {"tracking lost", "P1", "arm A", "not seen"});
+  const Journal j = expectJournalIntact(f, base, 1, 0);
+  ASSERT_EQ(j.stitches.size(), 1u);
+  const auto& at = j.stitches[0].attempts;
+  ASSERT_GE(at.size(), 2u) << "not retried";
+  EXPECT_EQ(at[0].failure, ExecFailure::TrackingLost);
+  EXPECT_NE(at[1].failure, ExecFailure::TrackingLost) << at[1].message;
+  // The retry found the needle in A before its P1 again.
+  ASSERT_FALSE(at[1].grips.empty());
+  EXPECT_TRUE(at[1].grips[0].found);
+  expectResumes(f, kReplay);
+}
+
+// Driver A's five markers are hidden from P1 onwards for longer than the executor's
+// restoring the cycle takes (it must see A to find the needle in it): the run stops.
+TEST(RunFaults, OccludedMarkersLoseTrackingAndStopTheRun) {
+  const Baseline& base = fullBaseline();
+  const Phase p1 = base.find(0, "P1");
+  ASSERT_EQ(p1.arm, 'A');
+  const FaultRun f = runWithFaults(
+      "occlusion", "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(p1.from + 1.0, p1.from + 30.0) + "}]",
+      kFull, 1);
+  expectStoppedWithOneLine(f, {"arm A", "not seen"});
+  expectContainsAll(progressLine(f.result.out, 0, 1, 0), {"tracking lost", "P1", "arm A", "not seen"});
+  const Journal j = expectJournalIntact(f, base, 1, 0);
+  ASSERT_EQ(j.stitches.size(), 1u);
+  EXPECT_EQ(j.stitches[0].result, StitchOutcome::Result::Aborted);
+  ASSERT_FALSE(j.stitches[0].attempts.empty());
+  EXPECT_EQ(j.stitches[0].attempts[0].failure, ExecFailure::TrackingLost);
+  expectResumes(f, kReplay);
+}
+
+}  // namespace
+}  // namespace stentsew::exec
