@@ -4,6 +4,7 @@
 // interfaces only. With the simulated cell the report adds the simulator's ground truth
 // for every attempt (stitch size, entry/exit points, the paper's failure causes).
 #include <csignal>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -76,13 +77,34 @@ class SimScorer : public exec::AttemptScorer {
 class SimTracer {
  public:
   SimTracer(const std::string& path, std::shared_ptr<sim::SimWorld> world, const design::DesignTruth& truth)
-      : out_(path), world_(std::move(world)), truth_(truth) {
-    if (!out_) throw InputError(path, "", "cannot be written");
+      : out_(path), obs_(replaceExtension(path, ".observations.csv")), world_(std::move(world)), truth_(truth) {
+    if (!out_ || !obs_) throw InputError(path, "", "cannot be written");
+    obs_ << "t_exposure,t,phase,arm,dx_c,dy_c,dz_c,deg\n";
     out_ << "t,phase,arm,slot,slot_dx,slot_dy,slot_dz,slot_deg,tool_dx,tool_dy,tool_dz,tool_deg,grip_mm,grip_deg,"
             "tip_x,tip_y,tip_z,tip_true_x,tip_true_y,tip_true_z,centre_true_x,centre_true_y,centre_true_z,"
             "centre_x,centre_y,centre_z\n";
   }
   void operator()(const exec::TraceSample& ts) {
+    const sim::SimWorld& w0 = *world_;
+    const geom::Pose T_c_w0 = w0.cell().camera.T_w_c.inverse();
+    if (history_.empty() || history_.back().first < w0.time()) {
+      history_.push_back({w0.time(), {T_c_w0 * w0.T_w_d(0), T_c_w0 * w0.T_w_d(1), T_c_w0 * w0.T_w_m()}});
+      while (history_.size() > 64) history_.pop_front();
+    }
+    if (ts.kind == exec::TraceSample::Observation) {
+      // The tool as seen against its true pose at the exposure time, in c.
+      const sim::SimWorld& w = *world_;
+      std::size_t k = 0;
+      while (k + 1 < history_.size() && history_[k + 1].first <= ts.t) ++k;
+      geom::Pose T_c_tool = history_[k].second[ts.arm];
+      if (k + 1 < history_.size() && history_[k].first <= ts.t)
+        T_c_tool = geom::interpolate(history_[k].second[ts.arm], history_[k + 1].second[ts.arm],
+                                     (ts.t - history_[k].first) / (history_[k + 1].first - history_[k].first));
+      const Eigen::Vector3d d = 1e3 * (ts.T_c_tool_target.translation() - T_c_tool.translation());
+      obs_ << fmt::format("{:.3f},{:.3f},{},{},{:.4f},{:.4f},{:.4f},{:.3f}\n", ts.t, w.time(), ts.phase, "ABC"[ts.arm],
+                          d.x(), d.y(), d.z(), geom::poseError(ts.T_c_tool_target, T_c_tool).rotation * 180 / M_PI);
+      return;
+    }
     const design::TruthSlot* slot = nullptr;
     for (const auto& s : truth_.slots)
       if (s.id == ts.slot) slot = &s;
@@ -117,7 +139,8 @@ class SimTracer {
   }
 
  private:
-  std::ofstream out_;
+  std::ofstream out_, obs_;
+  std::deque<std::pair<double, std::array<geom::Pose, 3>>> history_;  // true tool poses in c
   std::shared_ptr<sim::SimWorld> world_;
   const design::DesignTruth& truth_;
 };

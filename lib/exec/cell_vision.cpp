@@ -44,6 +44,7 @@ FrameObservation CellVision::process(const cell::StereoFrame& frame) {
       continue;
     }
     o.found = true;
+    o.T_c_b_frame = p.T_c_b;
     o.T_c_b = filters_[b].predict(frame.t_exposure).T_c_b;
     at_exposure_[b] = o.T_c_b;
     last_seen_[b] = frame.t_exposure;

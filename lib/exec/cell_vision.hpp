@@ -35,6 +35,7 @@ struct CellVisionOptions {
 struct BodyObservation {
   bool found = false;            // a pose was estimated and the filter accepted it
   geom::Pose T_c_b = geom::Pose::Identity();  // the filtered pose at the exposure time
+  geom::Pose T_c_b_frame = geom::Pose::Identity();  // this frame's own estimate (unfiltered)
   vision::UpdateStatus update = vision::UpdateStatus::Rejected;
   std::string message;
 };

@@ -102,7 +102,13 @@ struct Executor::Impl {
   AttemptRecord* rec = nullptr;
   vision::NeedleModel needle;  // the needle the program's grips were learned with
   std::string phase;           // what the attempt is doing (for failure messages)
-  geom::Pose trace_T_c_si = geom::Pose::Identity();  // the attempt's measured slot (traced)
+  // The slot as measured: from the end of the delivery on, the mean of the mandrel's poses
+  // in every frame (robot C holds still while a stitch is sewn, and the per-frame errors of
+  // the adaptor's pose are independent), so the estimate improves during the stitch.
+  geom::Pose T_c_si = geom::Pose::Identity();
+  geom::Pose slot_T_m_s = geom::Pose::Identity();
+  geom::Pose slot_T_c_m = geom::Pose::Identity();
+  int slot_frames = 0;   // frames in the mean; -1: not measuring
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
@@ -144,11 +150,32 @@ struct Executor::Impl {
     if (f.sequence <= last_seq) return;
     last_seq = f.sequence;
     const FrameObservation obs = vision->process(f);
+    if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found && slot_frames >= 0) {
+      const geom::Pose T_c_m = m.T_c_b_frame * T_ee_body[kC].inverse() * T_ee_tool[kC];
+      ++slot_frames;
+      slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, 1.0 / slot_frames);
+      T_c_si = slot_T_c_m * slot_T_m_s;
+    }
     for (int i = 0; i < 3; ++i) {
       const BodyObservation& b = obs.bodies[static_cast<int>(bodyOf(i))];
       if (!b.found) continue;
       const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure);
-      if (q) corr[i].addObservation(b.T_c_b, robot::forwardKinematics(cell.arms[i].model, *q), T_ee_body[i]);
+      if (cb && cb->trace) {
+        TraceSample ts;
+        ts.kind = TraceSample::Observation;
+        ts.t = f.t_exposure;
+        ts.phase = phase;
+        ts.arm = i;
+        ts.slot = rec ? rec->slot : -1;
+        ts.T_c_tool_target = b.T_c_b_frame * T_ee_body[i].inverse() * T_ee_tool[i];
+        ts.T_c_si = T_c_si;
+        cb->trace(ts);
+      }
+      if (!q) continue;
+      const geom::Pose T_r_ee = robot::forwardKinematics(cell.arms[i].model, *q);
+      // The frame's own estimate: the filter's, at the exposure time, lags in every
+      // acceleration of the arm; E's running mean does the smoothing.
+      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, T_r_ee, T_ee_body[i]);
     }
   }
 
@@ -300,7 +327,7 @@ struct Executor::Impl {
         ts.arm = arm;
         ts.slot = rec ? rec->slot : -1;
         ts.T_c_tool_target = map(sample(ref, tau));
-        ts.T_c_si = trace_T_c_si;
+        ts.T_c_si = T_c_si;
         if (T_d_n) ts.T_d_n = *T_d_n, ts.needle_reference = true;
         cb->trace(ts);
       }
@@ -464,12 +491,15 @@ struct Executor::Impl {
       }
     }
     transit(kC, st.q_C);
-    if (!use_vision) return T_c_sew();
+    if (!use_vision) return T_c_si = T_c_sew();
     const geom::Pose T_c_m_target = st.T_c_m;
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
            ExecFailure::DeliveryNotConverged);
     const geom::Pose T_c_m = seenOrFail(kC);
-    const geom::Pose T_c_si = T_c_m * st.T_m_s;
+    slot_T_m_s = st.T_m_s;
+    slot_T_c_m = T_c_m;
+    slot_frames = 0;
+    T_c_si = T_c_m * st.T_m_s;
     const geom::PoseError e = geom::poseError(T_c_si, T_c_sew());
     rec->delivery_position_error = e.translation;
     rec->delivery_rotation_error = e.rotation;
@@ -523,8 +553,8 @@ struct Executor::Impl {
     const auto& P = prog.cycle;
     // 1. Slot delivery.
     phase = "delivery";
-    const geom::Pose T_c_si = deliver(st);
-    trace_T_c_si = T_c_si;
+    slot_frames = -1;
+    deliver(st);
     if (use_vision) wait(opt.vision_warmup);
 
     // 2. P1: the needle in A, in the slot frame.
@@ -611,9 +641,9 @@ struct Executor::Impl {
     rec->completed = true;
   }
 
-  void tension(const geom::Pose& T_c_si, const geom::Pose& T_c_dA_start) {
+  void tension(const geom::Pose& T_c_slot, const geom::Pose& T_c_dA_start) {
     const program::TensionStep& ts = prog.tension;
-    const Eigen::Vector3d dir_c = T_c_si.linear() * ts.direction_s;
+    const Eigen::Vector3d dir_c = T_c_slot.linear() * ts.direction_s;
     const double T = ts.max_travel / ts.speed;
     const double t0 = now();
     for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {

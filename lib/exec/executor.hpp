@@ -70,7 +70,8 @@ struct ExecOptions {
   double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
   int needle_frames = 3;            // frames whose detections are combined (median)
-  double correction_min_gain = 0.2;
+  double correction_min_gain = 0.05;
+  bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
   // then P1 reversed to withdraw the needle; nothing else.
   bool puncture_only = false;
@@ -97,6 +98,9 @@ class AttemptScorer {
 // against a simulator's ground truth): the tool's commanded pose, the measured slot and the
 // grip the reference is mapped through (identity for references of the driver itself).
 struct TraceSample {
+  // Reference: a control period of a servoed reference; Observation: an adaptor seen in a
+  // camera frame (T_c_tool_target is then the tool as seen, t the exposure time).
+  enum Kind { Reference, Observation } kind = Reference;
   double t = 0;                 // s, cell clock
   std::string phase;            // P1 .. P5
   int arm = 0;                  // 0 = A, 1 = B, 2 = C

@@ -1,9 +1,12 @@
 #include "sim/renderer.hpp"
 
+#include <random>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <random>
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -315,6 +318,8 @@ PrismAdaptorItem adaptorItem(const cell::PrismAdaptor& adaptor, std::string name
 }
 
 // Canvas geometry, resampling maps, background and buffers, made once per camera.
+constexpr int kJitterTile = 97;  // samples; prime, so the tile's period matches no image structure
+
 struct Renderer::Cache {
   int s = 1;
   int W = 0, H = 0;          // canvas size in samples
@@ -330,6 +335,11 @@ struct Renderer::Cache {
   cv::Mat radiance, depth, owner;  // CV_32F, CV_32F, CV_32S
 
   // Canvas sample (I, J) <-> undistorted pixel; normalised ray coordinates.
+  // A tile of sample offsets within their cells, in samples (uniform in [-0.5, 0.5)),
+  // kJitterTile^2 CV_32FC2, laid over the canvas from a random place per render; empty
+  // without jitter.
+  cv::Mat jitter;
+  int jitter_i0 = 0, jitter_j0 = 0;
   double canvasToU(double I) const { return (I + 0.5) / s - 0.5 + u0; }
   double canvasToV(double J) const { return (J + 0.5) / s - 0.5 + v0; }
   double uToCanvas(double u) const { return (u - u0 + 0.5) * s - 0.5; }
@@ -407,6 +417,19 @@ Renderer::Renderer(vision::CameraModel camera, RenderOptions options)
       const double vig = 1 - nm.vignetting * (du * du + dv * dv) / rc2;
       c.illumination.at<float>(v, u) = static_cast<float>(255 * nm.gain * g * vig);
     }
+  if (options_.jitter && !c.distorted) {
+    // Stratified jittered sampling: a fixed random offset of every sample within its cell.
+    // A regular grid quantises an edge aligned with it to 1 / s px in every pixel along it
+    // (a bias that no averaging along the edge removes); jittered, the error is independent
+    // from pixel to pixel.
+    c.jitter.create(kJitterTile, kJitterTile, CV_32FC2);
+    std::mt19937 g(0x5eed5a3u);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    for (int J = 0; J < kJitterTile; ++J) {
+      cv::Vec2f* row = c.jitter.ptr<cv::Vec2f>(J);
+      for (int I = 0; I < kJitterTile; ++I) row[I] = cv::Vec2f(u(g), u(g));
+    }
+  }
   c.radiance.create(c.H, c.W, CV_32F);
   c.depth.create(c.H, c.W, CV_32F);
   c.owner.create(c.H, c.W, CV_32S);
@@ -470,6 +493,13 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     c.bg_params = scene.background;
   }
   c.background.copyTo(c.radiance);
+  if (!c.jitter.empty()) {
+    // The tile from another place in every render: a static scene's quantisation error
+    // changes from frame to frame and averages out over frames.
+    std::mt19937_64 g(seed * 0xd1342543de82ef95ull + 0x2545f4914f6cdd1dull);
+    c.jitter_i0 = static_cast<int>(g() % kJitterTile);
+    c.jitter_j0 = static_cast<int>(g() % kJitterTile);
+  }
   c.depth.setTo(std::numeric_limits<float>::infinity());
   c.owner.setTo(-1);
 
@@ -528,12 +558,14 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   const double ambient = scene.lighting.ambient, diffuse = scene.lighting.diffuse;
   const double fx = K(0, 0), fy = K(1, 1), skew = K(0, 1), cx = K(0, 2), cy = K(1, 2);
   const double near = options_.near;
+  std::vector<Vector2d> poly;
   for (std::size_t fi = 0; fi < facets.size(); ++fi) {
     const Facet& f = facets[fi];
     const double no = f.n.dot(f.o);
     if (f.cull && no >= 0) continue;  // facing away
     double imin = 1e18, imax = -1e18, jmin = 1e18, jmax = -1e18;
     bool behind = false;
+    poly.clear();
     for (const Vector3d& p : f.pts) {
       if (p.z() < near) {
         behind = true;
@@ -541,12 +573,32 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       }
       const double x = p.x() / p.z(), y = p.y() / p.z();
       const double I = c.uToCanvas(fx * x + skew * y + cx), J = c.vToCanvas(fy * y + cy);
+      poly.emplace_back(I, J);
       imin = std::min(imin, I);
       imax = std::max(imax, I);
       jmin = std::min(jmin, J);
       jmax = std::max(jmax, J);
     }
     if (behind) continue;
+    // The facet projects to a convex polygon: per row of samples only the columns within
+    // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are tested.
+    const auto rowSpan = [&](int J, int& lo, int& hi) {
+      const double y0 = J - 0.5, y1 = J + 0.5;
+      double xl = 1e18, xr = -1e18;
+      const std::size_t n = poly.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vector2d& a = poly[k];
+        const Vector2d& b = poly[(k + 1) % n];
+        if (a.y() >= y0 && a.y() <= y1) xl = std::min(xl, a.x()), xr = std::max(xr, a.x());
+        for (const double yy : {y0, y1}) {
+          if ((a.y() - yy) * (b.y() - yy) > 0 || a.y() == b.y()) continue;
+          const double x = a.x() + (b.x() - a.x()) * (yy - a.y()) / (b.y() - a.y());
+          xl = std::min(xl, x), xr = std::max(xr, x);
+        }
+      }
+      lo = std::max(lo, static_cast<int>(std::floor(xl)) - 1);
+      hi = std::min(hi, static_cast<int>(std::ceil(xr)) + 1);
+    };
     const int i0 = std::max(0, static_cast<int>(std::floor(imin))),
               i1 = std::min(c.W - 1, static_cast<int>(std::ceil(imax))),
               j0 = std::max(0, static_cast<int>(std::floor(jmin))),
@@ -554,12 +606,17 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     if (i0 > i1 || j0 > j1) continue;
     const double exo = f.ex.dot(f.o), eyo = f.ey.dot(f.o);
     for (int J = j0; J <= j1; ++J) {
-      const double y = (c.canvasToV(J) - cy) / fy;
+      const double y_row = (c.canvasToV(J) - cy) / fy;
       float* rad = c.radiance.ptr<float>(J);
       float* dep = c.depth.ptr<float>(J);
       int* own = c.owner.ptr<int>(J);
-      for (int I = i0; I <= i1; ++I) {
-        const double x = (c.canvasToU(I) - cx - skew * y) / fx;
+      const cv::Vec2f* jit = c.jitter.empty() ? nullptr : c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
+      int lo = i0, hi = i1;
+      rowSpan(J, lo, hi);
+      for (int I = lo; I <= hi; ++I) {
+        const cv::Vec2f o = jit ? jit[(I + c.jitter_i0) % kJitterTile] : cv::Vec2f(0, 0);
+        const double y = y_row + o[1] / (s * fy);
+        const double x = (c.canvasToU(I) + o[0] / s - cx - skew * y) / fx;
         const Vector3d ray(x, y, 1);
         const double d = f.n.dot(ray);
         if (std::abs(d) < 1e-12) continue;

@@ -32,6 +32,11 @@ namespace stentsew::sim {
 
 struct RenderOptions {
   int supersample = 3;      // samples per pixel along each axis (>= 1)
+  // Jittered sampling (cameras without distortion): every sample at a random place within
+  // its cell, from a tile of offsets laid from a random place per render (the seed), so an
+  // edge is not quantised to 1 / supersample px the same way in every frame of a static
+  // scene (a bias no averaging over frames removes). Noisier single frames.
+  bool jitter = false;
   NoiseModel noise;
   double near = 0.02;       // m
   int needle_truth_points = 10;  // the paper's needle model: 10 points along the arc

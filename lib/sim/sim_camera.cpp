@@ -12,6 +12,7 @@ namespace {
 RenderOptions renderOptions(const SimNoise& noise, const SimCameraOptions& options) {
   RenderOptions r;
   r.supersample = options.supersample;
+  r.jitter = options.jitter;
   r.noise.sigma = noise.image_noise_sigma;
   r.noise.blur_sigma = noise.image_blur_sigma;
   return r;

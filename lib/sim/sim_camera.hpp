@@ -28,6 +28,9 @@ namespace stentsew::sim {
 
 struct SimCameraOptions {
   int supersample = 2;  // renderer samples per pixel and axis
+  // Jittered samples (RenderOptions::jitter): a real sensor integrates each pixel's area,
+  // so a static scene's edges carry no quantisation bias that averaging frames keeps.
+  bool jitter = true;
 };
 
 class SimCamera : public cell::CameraDriver {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <opencv2/aruco.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "cell/io.hpp"
@@ -458,6 +459,57 @@ TEST(Renderer, HeldNeedleIsDrawnAlongItsProjectedPoints) {
   int visible = 0;
   for (const sim::MarkerTruth& m : a.markers) visible += m.fullyVisible() ? 1 : 0;
   EXPECT_GE(visible, 2);
+}
+
+// Jittered sampling: a static scene rendered at 2 samples per pixel and axis quantises its
+// edges the same way in every frame; jittered, the mean of frames approaches the pixel
+// area integral (a 8 x 8 regular render as the reference) much closer than one regular
+// frame does, while a single jittered frame is no better than a regular one.
+TEST(Renderer, JitteredFramesAverageToTheAreaIntegral) {
+  const vision::CameraModel cam = cellCamera();
+  std::mt19937 rng(21);
+  const geom::Pose T_c_a = adaptorFacingCamera(rng, 8, 0, 0.3, 0.05);
+  const sim::Scene scene = mandrelAdaptorScene(T_c_a);
+  auto options = [](int s, bool jitter) {
+    sim::RenderOptions o;
+    o.supersample = s;
+    o.jitter = jitter;
+    o.noise = sim::NoiseModel::none();
+    return o;
+  };
+  auto render = [&](const sim::RenderOptions& o, std::uint64_t seed) {
+    cv::Mat f;
+    sim::Renderer(cam, o).render(scene, geom::Pose::Identity(), seed).image.convertTo(f, CV_64F);
+    return f;
+  };
+  const cv::Mat ref = render(options(8, false), 0);
+  const cv::Mat regular = render(options(2, false), 0);
+  const sim::Renderer jittered(cam, options(2, true));
+  cv::Mat mean = cv::Mat::zeros(ref.size(), CV_64F), first;
+  const int frames = 24;
+  for (int k = 0; k < frames; ++k) {
+    cv::Mat f;
+    jittered.render(scene, geom::Pose::Identity(), 1000 + k).image.convertTo(f, CV_64F);
+    if (k == 0) first = f.clone();
+    mean += f / frames;
+  }
+  // Over the pixels on edges (where the reference differs from its neighbours).
+  cv::Mat gx, gy, edges;
+  cv::Sobel(ref, gx, CV_64F, 1, 0);
+  cv::Sobel(ref, gy, CV_64F, 0, 1);
+  cv::magnitude(gx, gy, edges);
+  const cv::Mat mask = edges > 40;
+  ASSERT_GT(cv::countNonZero(mask), 500);
+  auto rms = [&](const cv::Mat& a) {
+    cv::Mat d = a - ref;
+    d = d.mul(d);
+    return std::sqrt(cv::mean(d, mask)[0]);
+  };
+  const double e_regular = rms(regular), e_mean = rms(mean), e_first = rms(first);
+  std::cout << "edge pixels vs 8x8 reference (grey levels RMS): regular 2x2 " << e_regular << ", one jittered frame "
+            << e_first << ", mean of " << frames << " jittered frames " << e_mean << "\n";
+  EXPECT_LT(e_mean, 0.5 * e_regular);
+  EXPECT_GT(e_first, 0.8 * e_regular);
 }
 
 }  // namespace
