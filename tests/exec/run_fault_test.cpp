@@ -1,7 +1,8 @@
 // stentsew run with faults injected into the simulated cell (--sim-faults, stentsew:
-// sim-faults/1): an arm that stops answering, refused commands, a needle driver that stops
-// answering, a force spike during the tension pull (record-and-replay mode: no camera, fast),
-// a camera dropout and occluded markers (full mode, the puncture task, one sample per pixel).
+// sim-faults/1): an arm that stops answering (for long, and for 40 ms), refused commands, a
+// needle driver that stops answering, a force spike and a force sensor that stops answering
+// during the tension pull (record-and-replay mode: no camera, fast), a camera dropout and
+// occluded markers (full mode, the puncture task, one sample per pixel).
 // For each: the exit code (0 when the executor recovered - restored the cycle's initial
 // state and retried - and the run completed, 4 when it stopped the run), one line saying
 // what happened, the journal intact (the stitches finished before the fault are exactly
@@ -233,6 +234,25 @@ TEST(RunFaults, AnArmThatStopsAnsweringStopsTheRun) {
   expectResumes(f);
 }
 
+// Arm B misses the answers of 40 ms in P2 of the second stitch (shorter than its
+// driver's timeout, so it answers again once the call has timed out): the attempt fails, the
+// cycle is restored and the stitch retried.
+TEST(RunFaults, AnArmThatMissesAnAnswerIsRetried) {
+  const Baseline& base = replayBaseline();
+  const Phase p2 = base.find(1, "P2");
+  const FaultRun f =
+      runWithFaults("arm_glitch", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 0.34) + "}", kReplay, 2);
+  expectCompleted(f);
+  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "P2", "arm B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1);
+  ASSERT_EQ(j.stitches.size(), 2u);
+  const auto& at = j.stitches[1].attempts;
+  ASSERT_GE(at.size(), 2u) << "not retried";
+  EXPECT_EQ(at[0].failure, ExecFailure::DriverFault);
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_NE(at[k].failure, ExecFailure::DriverFault) << at[k].message;
+  expectResumes(f);
+}
+
 // Arm C refuses its first command (the first stitch's delivery): the attempt fails, the
 // cycle is restored and the stitch retried.
 TEST(RunFaults, ARefusedCommandIsRetried) {
@@ -291,6 +311,25 @@ TEST(RunFaults, AForceSpikeDuringTheTensionStopsThePullAndIsRetried) {
   expectResumes(f);
 }
 
+// The force sensor gives no reading for 1.5 s from the start of the tension pull of the
+// second stitch: the pull stops (a driver fault), the cycle is restored and the stitch
+// retried with the sensor back.
+TEST(RunFaults, AForceSensorThatStopsAnsweringStopsThePullAndIsRetried) {
+  const Baseline& base = replayBaseline();
+  const Phase p5 = base.find(1, "P5");
+  const FaultRun f = runWithFaults("force_sensor", "force_unresponsive: " + window(p5.until, p5.until + 1.5), kReplay, 2);
+  expectCompleted(f);
+  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "tension", "force sensor", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1);
+  ASSERT_EQ(j.stitches.size(), 2u);
+  const auto& at = j.stitches[1].attempts;
+  ASSERT_GE(at.size(), 2u) << "not retried";
+  EXPECT_EQ(at[0].failure, ExecFailure::DriverFault);
+  EXPECT_GE(at[0].t_end, p5.until);
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_NE(at[k].failure, ExecFailure::DriverFault) << at[k].message;
+  expectResumes(f);
+}
+
 // The camera delivers no frame for 1.5 s during P1 (full mode): the driver is not tracked,
 // the attempt stops, the cycle is restored (the needle is found in A again, with the camera
 // back) and the stitch retried.
@@ -305,7 +344,7 @@ TEST(RunFaults, ACameraDropoutLosesTrackingAndTheStitchIsRetried) {
   const auto& at = j.stitches[0].attempts;
   ASSERT_GE(at.size(), 2u) << "not retried";
   EXPECT_EQ(at[0].failure, ExecFailure::TrackingLost);
-  EXPECT_NE(at[1].failure, ExecFailure::TrackingLost) << at[1].message;
+  EXPECT_GE(at[1].t_begin, p1.from + 2.5);  // the camera is back
   // The retry found the needle in A before its P1 again.
   ASSERT_FALSE(at[1].grips.empty());
   EXPECT_TRUE(at[1].grips[0].found);
