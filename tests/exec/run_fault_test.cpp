@@ -10,11 +10,13 @@
 // --resume continuing with the next stitch.
 //
 // The fault windows are placed from a fault-free run's --sim-trace (the times of each
-// servoed reference P1..P5), so they bite where intended whatever the executor's timing.
+// servoed reference P1..P5, in the first attempt that reaches it), so they bite where
+// intended whatever the executor's timing.
 // The full-mode runs are resumed in replay mode: what --resume must do (continue the journal)
 // does not depend on the mode, and full-mode sewing of the second slot fails without any
 // fault for this seed (the needle is lost and the run aborts), which is not under test here.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
@@ -70,6 +72,7 @@ struct Phase {
   std::string name;
   char arm = 'A';
   double from = 0, until = 0;
+  int attempt = 0;  // of its stitch (Baseline::find)
 };
 
 std::vector<Phase> readPhases(const std::string& trace_csv) {
@@ -85,22 +88,27 @@ std::vector<Phase> readPhases(const std::string& trace_csv) {
     std::getline(ss, arm, ',');
     const double time = std::stod(t);
     if (out.empty() || out.back().name != phase || out.back().arm != arm[0] || time > out.back().until + 0.1)
-      out.push_back({phase, arm[0], time, time});
+      out.push_back({phase, arm[0], time, time, 0});
     out.back().until = time;
   }
   return out;
 }
 
-// A fault-free run: its journal and the references it executed.
+// A fault-free run: its journal, progress output and the references it executed.
 struct Baseline {
   Journal journal;
   std::vector<Phase> phases;
-  // The first execution of `phase` in the first attempt of stitch `stitch`.
+  std::string out;
+  // The first execution of `phase` in stitch `stitch` (in its first attempt that has one).
   Phase find(int stitch, const std::string& phase) const {
-    const AttemptRecord& a = journal.stitches.at(stitch).attempts.at(0);
-    for (const Phase& p : phases)
-      if (p.name == phase && p.from >= a.t_begin && p.until <= a.t_end) return p;
-    throw std::runtime_error("the fault-free run has no " + phase + " in stitch " + std::to_string(stitch));
+    const auto& attempts = journal.stitches.at(stitch).attempts;
+    for (std::size_t k = 0; k < attempts.size(); ++k)
+      for (Phase p : phases)
+        if (p.name == phase && p.from >= attempts[k].t_begin && p.until <= attempts[k].t_end) {
+          p.attempt = static_cast<int>(k);
+          return p;
+        }
+    throw std::runtime_error("the fault-free run has no " + phase + " in stitch " + std::to_string(stitch) + ":\n" + out);
   }
 };
 
@@ -110,7 +118,7 @@ Baseline baseline(const std::string& name, const std::string& mode_args, int sti
                             " --journal '" + dir + "/j.yaml' --sim-trace '" + dir + "/trace.csv'",
                         dir);
   if (r.code != 0) throw std::runtime_error("the fault-free run failed: " + r.err);
-  return {readJournal(dir + "/j.yaml"), readPhases(dir + "/trace.csv")};
+  return {readJournal(dir + "/j.yaml"), readPhases(dir + "/trace.csv"), r.out};
 }
 
 // Two stitches sewn in record-and-replay mode.
@@ -178,15 +186,25 @@ void expectCompleted(const FaultRun& f) {
   EXPECT_EQ(f.result.err, "");
 }
 
-// The journal reads without warnings, has `stitches` stitches in order, and the first
-// `unaffected` of them are exactly the fault-free run's.
-Journal expectJournalIntact(const FaultRun& f, const Baseline& base, std::size_t stitches, std::size_t unaffected) {
+// The journal reads without warnings and has `stitches` stitches in order; the stitches
+// and attempts before the fault (`hit`: the phase it hits) are exactly the fault-free run's.
+Journal expectJournalIntact(const FaultRun& f, const Baseline& base, std::size_t stitches, std::size_t hit_stitch,
+                            int hit_attempt) {
   const Journal j = readJournal(f.journal);
   EXPECT_TRUE(j.warnings.empty()) << j.warnings.front();
   EXPECT_EQ(j.stitches.size(), stitches);
   for (std::size_t i = 0; i < j.stitches.size(); ++i) EXPECT_EQ(j.stitches[i].stitch, static_cast<int>(i));
-  for (std::size_t i = 0; i < std::min(unaffected, j.stitches.size()); ++i)
+  for (std::size_t i = 0; i < std::min(hit_stitch, j.stitches.size()); ++i)
     EXPECT_EQ(stitchLine(j.stitches[i]), stitchLine(base.journal.stitches.at(i))) << "stitch " << i;
+  if (hit_stitch < j.stitches.size()) {
+    const auto &a = j.stitches[hit_stitch].attempts, &b = base.journal.stitches.at(hit_stitch).attempts;
+    EXPECT_GT(static_cast<int>(a.size()), hit_attempt);
+    for (int k = 0; k < std::min<int>(hit_attempt, a.size()); ++k) {
+      EXPECT_EQ(a[k].failure, b.at(k).failure) << "attempt " << k;
+      EXPECT_EQ(a[k].message, b.at(k).message) << "attempt " << k;
+      EXPECT_EQ(a[k].t_end, b.at(k).t_end) << "attempt " << k;
+    }
+  }
   return j;
 }
 
@@ -220,17 +238,17 @@ TEST(RunFaults, AnArmThatStopsAnsweringStopsTheRun) {
   const Baseline& base = replayBaseline();
   const Phase p2 = base.find(1, "P2");
   ASSERT_EQ(p2.arm, 'B');
+  const int k = p2.attempt;
   const FaultRun f =
       runWithFaults("arm", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 3.3) + "}", kReplay, 2);
   expectStoppedWithOneLine(f, {"arm B", "timeout", "no answer"});
-  const std::string line = progressLine(f.result.out, 1, 2, 0);
-  expectContainsAll(line, {"driver fault", "P2", "arm B", "timeout"});
-  const Journal j = expectJournalIntact(f, base, 2, 1);
+  expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "P2", "arm B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1, k);
   ASSERT_EQ(j.stitches.size(), 2u);
   EXPECT_EQ(j.stitches[1].result, StitchOutcome::Result::Aborted);
-  ASSERT_EQ(j.stitches[1].attempts.size(), 1u);
-  EXPECT_EQ(j.stitches[1].attempts[0].failure, ExecFailure::DriverFault);
-  EXPECT_GE(j.stitches[1].attempts[0].t_end, p2.from + 0.3);
+  ASSERT_EQ(j.stitches[1].attempts.size(), k + 1u);
+  EXPECT_EQ(j.stitches[1].attempts[k].failure, ExecFailure::DriverFault);
+  EXPECT_GE(j.stitches[1].attempts[k].t_end, p2.from + 0.3);
   expectResumes(f);
 }
 
@@ -240,16 +258,17 @@ TEST(RunFaults, AnArmThatStopsAnsweringStopsTheRun) {
 TEST(RunFaults, AnArmThatMissesAnAnswerIsRetried) {
   const Baseline& base = replayBaseline();
   const Phase p2 = base.find(1, "P2");
+  const int k = p2.attempt;
   const FaultRun f =
       runWithFaults("arm_glitch", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 0.34) + "}", kReplay, 2);
   expectCompleted(f);
-  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "P2", "arm B", "timeout"});
-  const Journal j = expectJournalIntact(f, base, 2, 1);
+  expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "P2", "arm B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1, k);
   ASSERT_EQ(j.stitches.size(), 2u);
   const auto& at = j.stitches[1].attempts;
-  ASSERT_GE(at.size(), 2u) << "not retried";
-  EXPECT_EQ(at[0].failure, ExecFailure::DriverFault);
-  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_NE(at[k].failure, ExecFailure::DriverFault) << at[k].message;
+  ASSERT_GE(at.size(), k + 2u) << "not retried";
+  EXPECT_EQ(at[k].failure, ExecFailure::DriverFault);
+  for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_NE(at[n].failure, ExecFailure::DriverFault) << at[n].message;
   expectResumes(f);
 }
 
@@ -259,9 +278,8 @@ TEST(RunFaults, ARefusedCommandIsRetried) {
   const Baseline& base = replayBaseline();
   const FaultRun f = runWithFaults("refused", "arm_refuse_commands: {C: 1}", kReplay, 1);
   expectCompleted(f);
-  const std::string line = progressLine(f.result.out, 0, 1, 0);
-  expectContainsAll(line, {"driver fault", "delivery", "arm C", "refused"});
-  const Journal j = expectJournalIntact(f, base, 1, 0);
+  expectContainsAll(progressLine(f.result.out, 0, 1, 0), {"driver fault", "delivery", "arm C", "refused"});
+  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
   ASSERT_EQ(j.stitches.size(), 1u);
   const auto& at = j.stitches[0].attempts;
   ASSERT_GE(at.size(), 2u) << "not retried";
@@ -276,15 +294,17 @@ TEST(RunFaults, ARefusedCommandIsRetried) {
 TEST(RunFaults, ANeedleDriverThatStopsAnsweringStopsTheRun) {
   const Baseline& base = replayBaseline();
   const Phase p1 = base.find(1, "P1"), p2 = base.find(1, "P2");
+  ASSERT_EQ(p1.attempt, p2.attempt);
+  const int k = p2.attempt;
   const FaultRun f = runWithFaults(
       "needle_driver", "needle_driver_unresponsive: {B: " + window(p1.until, p2.from + 3.0) + "}", kReplay, 2);
   expectStoppedWithOneLine(f, {"needle driver B", "timeout", "no answer"});
-  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "needle driver B", "timeout"});
-  const Journal j = expectJournalIntact(f, base, 2, 1);
+  expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "needle driver B", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1, k);
   ASSERT_EQ(j.stitches.size(), 2u);
   EXPECT_EQ(j.stitches[1].result, StitchOutcome::Result::Aborted);
-  ASSERT_FALSE(j.stitches[1].attempts.empty());
-  EXPECT_EQ(j.stitches[1].attempts[0].failure, ExecFailure::DriverFault);
+  ASSERT_EQ(j.stitches[1].attempts.size(), k + 1u);
+  EXPECT_EQ(j.stitches[1].attempts[k].failure, ExecFailure::DriverFault);
   expectResumes(f);
 }
 
@@ -294,20 +314,21 @@ TEST(RunFaults, ANeedleDriverThatStopsAnsweringStopsTheRun) {
 TEST(RunFaults, AForceSpikeDuringTheTensionStopsThePullAndIsRetried) {
   const Baseline& base = replayBaseline();
   const Phase p5 = base.find(1, "P5");
+  const int k = p5.attempt;
   const double limit = 10.0;  // N: the compiled program's force_limit (5 x the 2 N threshold)
   const FaultRun f = runWithFaults(
       "force", "force_spike: {window: " + window(p5.until, p5.until + 1.5) + ", force: [0, 0, 50]}", kReplay, 2);
   expectCompleted(f);
-  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"tension", "above the limit"});
-  const Journal j = expectJournalIntact(f, base, 2, 1);
+  expectContainsAll(progressLine(f.result.out, 1, 2, k), {"tension", "above the limit"});
+  const Journal j = expectJournalIntact(f, base, 2, 1, k);
   ASSERT_EQ(j.stitches.size(), 2u);
   const auto& at = j.stitches[1].attempts;
-  ASSERT_GE(at.size(), 2u) << "not retried";
-  EXPECT_EQ(at[0].failure, ExecFailure::TensionOutOfRange);
-  EXPECT_GT(at[0].tension_force, limit);
-  EXPECT_GE(at[0].t_end, p5.until);
-  EXPECT_LE(at[0].t_end, p5.until + 1.5 + 0.1);  // stopped within the spike
-  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_LE(at[k].tension_force, limit) << "attempt " << k;
+  ASSERT_GE(at.size(), k + 2u) << "not retried";
+  EXPECT_EQ(at[k].failure, ExecFailure::TensionOutOfRange);
+  EXPECT_GT(at[k].tension_force, limit);
+  EXPECT_GE(at[k].t_end, p5.until);
+  EXPECT_LE(at[k].t_end, p5.until + 1.5 + 0.1);  // stopped within the spike
+  for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_LE(at[n].tension_force, limit) << "attempt " << n;
   expectResumes(f);
 }
 
@@ -317,37 +338,40 @@ TEST(RunFaults, AForceSpikeDuringTheTensionStopsThePullAndIsRetried) {
 TEST(RunFaults, AForceSensorThatStopsAnsweringStopsThePullAndIsRetried) {
   const Baseline& base = replayBaseline();
   const Phase p5 = base.find(1, "P5");
+  const int k = p5.attempt;
   const FaultRun f = runWithFaults("force_sensor", "force_unresponsive: " + window(p5.until, p5.until + 1.5), kReplay, 2);
   expectCompleted(f);
-  expectContainsAll(progressLine(f.result.out, 1, 2, 0), {"driver fault", "tension", "force sensor", "timeout"});
-  const Journal j = expectJournalIntact(f, base, 2, 1);
+  expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "tension", "force sensor", "timeout"});
+  const Journal j = expectJournalIntact(f, base, 2, 1, k);
   ASSERT_EQ(j.stitches.size(), 2u);
   const auto& at = j.stitches[1].attempts;
-  ASSERT_GE(at.size(), 2u) << "not retried";
-  EXPECT_EQ(at[0].failure, ExecFailure::DriverFault);
-  EXPECT_GE(at[0].t_end, p5.until);
-  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_NE(at[k].failure, ExecFailure::DriverFault) << at[k].message;
+  ASSERT_GE(at.size(), k + 2u) << "not retried";
+  EXPECT_EQ(at[k].failure, ExecFailure::DriverFault);
+  EXPECT_GE(at[k].t_end, p5.until);
+  for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_NE(at[n].failure, ExecFailure::DriverFault) << at[n].message;
   expectResumes(f);
 }
 
 // The camera delivers no frame for 1.5 s during P1 (full mode): the driver is not tracked,
-// the attempt stops, the cycle is restored (the needle is found in A again, with the camera
-// back) and the stitch retried.
+// the attempt stops, the cycle is restored (the needle is detected in A again, with the
+// camera back) and the stitch retried.
 TEST(RunFaults, ACameraDropoutLosesTrackingAndTheStitchIsRetried) {
   const Baseline& base = fullBaseline();
   const Phase p1 = base.find(0, "P1");
+  const int k = p1.attempt;
+  ASSERT_LT(k, YAML::LoadFile(fixture().program)["recovery"]["retries"].as<int>())
+      << "the fault-free run reaches P1 only in its last attempt: no retry to observe\n" << base.out;
   const FaultRun f = runWithFaults("camera", "camera_dropout: " + window(p1.from + 1.0, p1.from + 2.5), kFull, 1);
   expectCompleted(f);
-  expectContainsAll(progressLine(f.result.out, 0, 1, 0), {"tracking lost", "P1", "arm A", "not seen"});
-  const Journal j = expectJournalIntact(f, base, 1, 0);
+  expectContainsAll(progressLine(f.result.out, 0, 1, k), {"tracking lost", "P1", "arm A", "not seen"});
+  const Journal j = expectJournalIntact(f, base, 1, 0, k);
   ASSERT_EQ(j.stitches.size(), 1u);
   const auto& at = j.stitches[0].attempts;
-  ASSERT_GE(at.size(), 2u) << "not retried";
-  EXPECT_EQ(at[0].failure, ExecFailure::TrackingLost);
-  EXPECT_GE(at[1].t_begin, p1.from + 2.5);  // the camera is back
-  // The retry found the needle in A before its P1 again.
-  ASSERT_FALSE(at[1].grips.empty());
-  EXPECT_TRUE(at[1].grips[0].found);
+  ASSERT_GE(at.size(), k + 2u) << "not retried";
+  EXPECT_EQ(at[k].failure, ExecFailure::TrackingLost);
+  EXPECT_GE(at[k + 1].t_begin, p1.from + 2.5);  // the camera is back
+  // Restoring the cycle found the needle in A (else the run aborts: the needle is lost).
+  EXPECT_NE(j.stitches[0].result, StitchOutcome::Result::Aborted);
   expectResumes(f, kReplay);
 }
 
@@ -357,16 +381,17 @@ TEST(RunFaults, OccludedMarkersLoseTrackingAndStopTheRun) {
   const Baseline& base = fullBaseline();
   const Phase p1 = base.find(0, "P1");
   ASSERT_EQ(p1.arm, 'A');
+  const int k = p1.attempt;
   const FaultRun f = runWithFaults(
       "occlusion", "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(p1.from + 1.0, p1.from + 30.0) + "}]",
       kFull, 1);
   expectStoppedWithOneLine(f, {"arm A", "not seen"});
-  expectContainsAll(progressLine(f.result.out, 0, 1, 0), {"tracking lost", "P1", "arm A", "not seen"});
-  const Journal j = expectJournalIntact(f, base, 1, 0);
+  expectContainsAll(progressLine(f.result.out, 0, 1, k), {"tracking lost", "P1", "arm A", "not seen"});
+  const Journal j = expectJournalIntact(f, base, 1, 0, k);
   ASSERT_EQ(j.stitches.size(), 1u);
   EXPECT_EQ(j.stitches[0].result, StitchOutcome::Result::Aborted);
-  ASSERT_FALSE(j.stitches[0].attempts.empty());
-  EXPECT_EQ(j.stitches[0].attempts[0].failure, ExecFailure::TrackingLost);
+  ASSERT_EQ(j.stitches[0].attempts.size(), k + 1u);
+  EXPECT_EQ(j.stitches[0].attempts[k].failure, ExecFailure::TrackingLost);
   expectResumes(f, kReplay);
 }
 
