@@ -29,8 +29,9 @@ std::string defaultSimNoisePath();
 
 // Faults injected into the simulated cell (SimFaults, sim_world.hpp), for testing how a run
 // copes with them. Every window is [from, until) in s on the simulation clock (the cell
-// clock: `stentsew run` prints it as `t = ...`), 0 <= from < until; arms are A, B, C,
-// needle drivers A, B; forces in N in the force-sensing frame f.
+// clock: `stentsew run` prints it as `t = ...`; every run, a resumed one too, starts the
+// simulated cell afresh at t = 0), 0 <= from < until; arms are A, B, C, needle drivers A, B;
+// forces in N in the force-sensing frame f.
 //
 //   stentsew: sim-faults/1
 //   arm_unresponsive: {B: [12.0, 14.5]}       # calls block for driver_timeout, then Timeout
