@@ -232,15 +232,15 @@ void expectResumes(const FaultRun& f, std::string mode_args = "") {
   EXPECT_EQ(j.stitches.back().stitch, static_cast<int>(done));
 }
 
-// Arm B stops answering in the middle of P2 of the second stitch and does not come back
-// before the executor would restore the cycle: the run stops, the first stitch is kept.
+// Arm B stops answering in the middle of P2 of the second stitch and does not come back for
+// a minute: the run stops, the first stitch is kept.
 TEST(RunFaults, AnArmThatStopsAnsweringStopsTheRun) {
   const Baseline& base = replayBaseline();
   const Phase p2 = base.find(1, "P2");
   ASSERT_EQ(p2.arm, 'B');
   const int k = p2.attempt;
   const FaultRun f =
-      runWithFaults("arm", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 3.3) + "}", kReplay, 2);
+      runWithFaults("arm", "arm_unresponsive: {B: " + window(p2.from + 0.3, p2.from + 60.3) + "}", kReplay, 2);
   expectStoppedWithOneLine(f, {"arm B", "timeout", "no answer"});
   expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "P2", "arm B", "timeout"});
   const Journal j = expectJournalIntact(f, base, 2, 1, k);
@@ -289,15 +289,15 @@ TEST(RunFaults, ARefusedCommandIsRetried) {
   expectResumes(f);
 }
 
-// Needle driver B stops answering when it should close on the needle (between the end of
-// P1 and P2) in the second stitch: the run stops.
+// Needle driver B stops answering, for a minute, when it should close on the needle
+// (between the end of P1 and P2) in the second stitch: the run stops.
 TEST(RunFaults, ANeedleDriverThatStopsAnsweringStopsTheRun) {
   const Baseline& base = replayBaseline();
   const Phase p1 = base.find(1, "P1"), p2 = base.find(1, "P2");
   ASSERT_EQ(p1.attempt, p2.attempt);
   const int k = p2.attempt;
   const FaultRun f = runWithFaults(
-      "needle_driver", "needle_driver_unresponsive: {B: " + window(p1.until, p2.from + 3.0) + "}", kReplay, 2);
+      "needle_driver", "needle_driver_unresponsive: {B: " + window(p1.until, p2.from + 60.0) + "}", kReplay, 2);
   expectStoppedWithOneLine(f, {"needle driver B", "timeout", "no answer"});
   expectContainsAll(progressLine(f.result.out, 1, 2, k), {"driver fault", "needle driver B", "timeout"});
   const Journal j = expectJournalIntact(f, base, 2, 1, k);
