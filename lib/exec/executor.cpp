@@ -109,11 +109,13 @@ struct Executor::Impl {
   geom::Pose slot_T_m_s = geom::Pose::Identity();
   geom::Pose slot_T_c_m = geom::Pose::Identity();
   int slot_frames = 0;   // frames in the mean; -1: not measuring
+  geom::Pose slot_delivered = geom::Pose::Identity();  // the filter's slot at the delivery's end
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
     const geom::Pose T_c_w = cell.camera.T_w_c.inverse();
-    for (int i = 0; i < 3; ++i) corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain);
+    for (int i = 0; i < 3; ++i)
+      corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain, opt.correction_gate);
     T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
     T_ee_tool[kC] = cell.T_ee_m;
     for (int i = 0; i < 2; ++i) {
@@ -151,10 +153,15 @@ struct Executor::Impl {
     last_seq = f.sequence;
     const FrameObservation obs = vision->process(f);
     if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found && slot_frames >= 0) {
+      // Frames whose slot is far from the delivery's (a view of the adaptor partly hidden
+      // by the drivers) are left out.
       const geom::Pose T_c_m = m.T_c_b_frame * T_ee_body[kC].inverse() * T_ee_tool[kC];
-      ++slot_frames;
-      slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, 1.0 / slot_frames);
-      T_c_si = slot_T_c_m * slot_T_m_s;
+      const geom::PoseError e = geom::poseError(T_c_m * slot_T_m_s, slot_delivered);
+      if (e.translation <= opt.slot_gate_position && e.rotation <= opt.slot_gate_rotation) {
+        ++slot_frames;
+        slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, 1.0 / slot_frames);
+        T_c_si = slot_T_c_m * slot_T_m_s;
+      }
     }
     for (int i = 0; i < 3; ++i) {
       const BodyObservation& b = obs.bodies[static_cast<int>(bodyOf(i))];
@@ -499,7 +506,7 @@ struct Executor::Impl {
     slot_T_m_s = st.T_m_s;
     slot_T_c_m = T_c_m;
     slot_frames = 0;
-    T_c_si = T_c_m * st.T_m_s;
+    T_c_si = slot_delivered = T_c_m * st.T_m_s;
     const geom::PoseError e = geom::poseError(T_c_si, T_c_sew());
     rec->delivery_position_error = e.translation;
     rec->delivery_rotation_error = e.rotation;
@@ -633,7 +640,7 @@ struct Executor::Impl {
     // grip: the grip is detected again before the next P1, where it matters.
     const geom::Pose T_dA_n5 = P[4].T_d_n;
     phase = "P5";
-    follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); });
+    follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); }, &T_dA_n5);
 
     // 5. Tension.
     phase = "tension";

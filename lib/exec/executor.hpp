@@ -48,6 +48,7 @@
 #include "cell/drivers.hpp"
 #include "exec/attempt.hpp"
 #include "exec/cell_vision.hpp"
+#include "exec/hand_eye_correction.hpp"
 #include "program/program.hpp"
 
 namespace stentsew::exec {
@@ -72,6 +73,11 @@ struct ExecOptions {
   int needle_frames = 3;            // frames whose detections are combined (median)
   double correction_min_gain = 0.05;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
+  CorrectionGate correction_gate{10, 0.002, 1.0 * M_PI / 180, 20};  // per-frame outliers
+  // The slot is averaged over the frames of the stitch whose slot lies this close to the
+  // one measured at the delivery's end.
+  double slot_gate_position = 0.001;        // m
+  double slot_gate_rotation = 0.5 * M_PI / 180;  // rad
   // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
   // then P1 reversed to withdraw the needle; nothing else.
   bool puncture_only = false;

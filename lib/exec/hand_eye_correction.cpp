@@ -4,12 +4,21 @@
 
 namespace stentsew::exec {
 
-void HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
+bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
                                        const geom::Pose& T_ee_b) {
+  if (gate_.min_samples > 0 && samples_ >= gate_.min_samples) {
+    const geom::PoseError e = geom::poseError(T_c_b_seen, predict(T_r_ee, T_ee_b));
+    if (e.translation > gate_.position || e.rotation > gate_.rotation) {
+      if (++rejected_ < gate_.max_rejections) return false;
+      samples_ = 0;  // the gate opens: start again from this sample
+    }
+  }
+  rejected_ = 0;
   const geom::Pose sample = T_c_b_seen * (T_c_r_ * T_r_ee * T_ee_b).inverse();
   ++samples_;
   const double gain = std::max(1.0 / samples_, min_gain_);
   E_ = samples_ == 1 ? sample : geom::interpolate(E_, sample, gain);
+  return true;
 }
 
 geom::Pose HandEyeCorrection::flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const {

@@ -14,20 +14,34 @@
 //   T_r_ee* = inverse(E * T_c_r) * T_c_x* * inverse(T_ee_x),
 // i.e. the error between where x is seen and where it must be, mapped to the flange and
 // applied at the camera rate. Frames: c camera, r the arm's nominal base, ee flange.
+//
+// Outliers: once `gate.min_samples` samples are in, a view whose body lies farther than
+// gate.position / gate.rotation from where E predicts it (a pose from a partly hidden or
+// grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
+// opens (the error really changed, e.g. the arm was re-registered) and E restarts from the
+// next sample.
 #include "geom/pose.hpp"
 
 namespace stentsew::exec {
 
+struct CorrectionGate {
+  int min_samples = 0;          // 0: no gate
+  double position = 0.002;      // m, at the body
+  double rotation = 0.0175;     // rad
+  int max_rejections = 20;
+};
+
 class HandEyeCorrection {
  public:
   HandEyeCorrection() = default;
-  HandEyeCorrection(const geom::Pose& T_c_r_nominal, double min_gain)
-      : T_c_r_(T_c_r_nominal), min_gain_(min_gain) {}
+  HandEyeCorrection(const geom::Pose& T_c_r_nominal, double min_gain, CorrectionGate gate = {})
+      : T_c_r_(T_c_r_nominal), min_gain_(min_gain), gate_(gate) {}
 
   // One observation: the body seen at T_c_b_seen while the flange was at T_r_ee (nominal
-  // FK of the measured joints at the exposure time).
-  void addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b);
-  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; }
+  // FK of the measured joints at the exposure time). False when the gate left it out.
+  bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b);
+  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; rejected_ = 0; }
+  int rejectedInARow() const { return rejected_; }
 
   int samples() const { return samples_; }
   const geom::Pose& E() const { return E_; }
@@ -40,7 +54,9 @@ class HandEyeCorrection {
   geom::Pose T_c_r_ = geom::Pose::Identity();
   geom::Pose E_ = geom::Pose::Identity();
   double min_gain_ = 0.2;
+  CorrectionGate gate_;
   int samples_ = 0;
+  int rejected_ = 0;
 };
 
 }  // namespace stentsew::exec

@@ -94,7 +94,6 @@ SimWorld::SimWorld(const cell::CellConfig& cell, const SimNoise& noise,
   capture_tolerance_ = std::isnan(options_.capture_tolerance)
                            ? cell_.needle_drivers[0].max_opening / 2
                            : options_.capture_tolerance;
-  capture_samples_n_ = options_.needle.arcPoints(181);
   // Driver A holds the needle, driver B is open.
   jaws_[0].opening = options_.needle.wire_diameter;
   jaws_[0].closing = true;
@@ -210,50 +209,15 @@ void SimWorld::stepJaw(int i, double dt) {
 }
 
 bool SimWorld::tryCapture(int i) {
-  const geom::Pose T_d_w = T_w_d(i).inverse();
-  const geom::Pose T_dn = T_d_w * T_w_n_;
+  const geom::Pose T_dn = T_w_d(i).inverse() * T_w_n_;
   const vision::JawModel& jm = options_.jaws;
-  const double x_lo = -jm.jaw_length + jm.tip_overhang, x_hi = jm.tip_overhang;
-  // The wire's point nearest to the jaws' axis (x_d) within their length: captured when it
-  // lies between the jaw faces (|y| <= tolerance) and across them (|z| <= width / 2).
-  int best = -1;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < static_cast<int>(capture_samples_n_.size()); ++k) {
-    const Eigen::Vector3d p = T_dn * capture_samples_n_[k];
-    if (p.x() < x_lo || p.x() > x_hi) continue;
-    const double d = std::hypot(p.y(), p.z());
-    if (d < best_d) best_d = d, best = k;
-  }
-  if (best < 0) return false;
-  // Refine between the neighbouring samples (golden-section search on the arc angle).
-  const vision::NeedleModel& nm = options_.needle;
-  const double dphi = nm.arc / (capture_samples_n_.size() - 1.0);
-  const auto axisDistance = [&](double phi) {
-    const Eigen::Vector3d q = T_dn * nm.point(phi);
-    return std::hypot(q.y(), q.z());
-  };
-  double lo = std::max(0.0, (best - 1) * dphi), hi = std::min(nm.arc, (best + 1) * dphi);
-  const double g = (std::sqrt(5.0) - 1) / 2;
-  for (int it = 0; it < 60; ++it) {
-    const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
-    if (axisDistance(a) < axisDistance(b)) hi = b; else lo = a;
-  }
-  const double phi = (lo + hi) / 2;
-  const Eigen::Vector3d p = T_dn * nm.point(phi);
-  if (p.x() < x_lo || p.x() > x_hi || std::abs(p.y()) > capture_tolerance_ ||
-      std::abs(p.z()) > jm.jaw_width / 2)
-    return false;
-  // The jaws centre the wire and lay it flat across their faces.
-  const Eigen::Vector3d t = T_dn.linear() * options_.needle.tangent(phi);
-  Eigen::Vector3d t_flat = t - t.dot(Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitY();
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  if (t_flat.norm() > 1e-6) R = Eigen::Quaterniond::FromTwoVectors(t, t_flat.normalized()).toRotationMatrix();
-  geom::Pose centre = geom::Pose::Identity();
-  centre.linear() = R;
-  centre.translation() = Eigen::Vector3d(p.x(), 0, p.z()) - R * p;  // p -> (x, 0, z)
+  // Captured when the wire's point nearest to the jaws' axis lies between the jaw faces
+  // (|y| <= tolerance) and across them (|z| <= width / 2).
+  const std::optional<vision::JawClosure> c = vision::closeJaws(options_.needle, jm, T_dn);
+  if (!c || std::abs(c->p_d.y()) > capture_tolerance_ || std::abs(c->p_d.z()) > jm.jaw_width / 2) return false;
   const vision::NeedleOffset slip =
       drawSlip(noise_.slip_translation, noise_.slip_rotation, rng_slip_);
-  T_d_n_[i] = vision::offsetPose(slip) * centre * T_dn;
+  T_d_n_[i] = vision::offsetPose(slip) * c->T_d_n_seated;
   holds_[i] = true;
   holder_ = i;
   place_ = NeedlePlace::Held;

@@ -190,7 +190,6 @@ class SimWorld {
   std::array<geom::Pose, 2> T_d_n_;
   geom::Pose T_m_n_pinned_ = geom::Pose::Identity();
   geom::Pose T_w_n_ = geom::Pose::Identity();
-  std::vector<Eigen::Vector3d> capture_samples_n_;
   FabricModel fabric_;
   StitchTracker tracker_;
   ThreadModel thread_;

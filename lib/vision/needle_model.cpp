@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace stentsew::vision {
@@ -58,6 +60,42 @@ NeedleOffset needleOffset(const NeedleModel& needle, const geom::Pose& T_d_n) {
   o.rz = std::atan2(-R(0, 1), R(0, 0));
   o.tx = O.translation().x();
   return o;
+}
+
+std::optional<JawClosure> closeJaws(const NeedleModel& needle, const JawModel& jaws, const geom::Pose& T_d_n,
+                                    int samples) {
+  const double x_lo = -jaws.jaw_length + jaws.tip_overhang, x_hi = jaws.tip_overhang;
+  const double dphi = needle.arc / (samples - 1.0);
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Vector3d p = T_d_n * needle.point(k * dphi);
+    if (p.x() < x_lo || p.x() > x_hi) continue;
+    const double d = std::hypot(p.y(), p.z());
+    if (d < best_d) best_d = d, best = k;
+  }
+  if (best < 0) return std::nullopt;
+  const auto axisDistance = [&](double phi) {
+    const Eigen::Vector3d q = T_d_n * needle.point(phi);
+    return std::hypot(q.y(), q.z());
+  };
+  double lo = std::max(0.0, (best - 1) * dphi), hi = std::min(needle.arc, (best + 1) * dphi);
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < 60; ++it) {
+    const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+    if (axisDistance(a) < axisDistance(b)) hi = b; else lo = a;
+  }
+  JawClosure c;
+  c.phi = (lo + hi) / 2;
+  c.p_d = T_d_n * needle.point(c.phi);
+  if (c.p_d.x() < x_lo || c.p_d.x() > x_hi) return std::nullopt;
+  const Eigen::Vector3d t = T_d_n.linear() * needle.tangent(c.phi);
+  const Eigen::Vector3d t_flat = t - t.dot(Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitY();
+  geom::Pose centre = geom::Pose::Identity();
+  if (t_flat.norm() > 1e-6) centre.linear() = Eigen::Quaterniond::FromTwoVectors(t, t_flat.normalized()).toRotationMatrix();
+  centre.translation() = Eigen::Vector3d(c.p_d.x(), 0, c.p_d.z()) - centre.linear() * c.p_d;  // p -> (x, 0, z)
+  c.T_d_n_seated = centre * T_d_n;
+  return c;
 }
 
 }  // namespace stentsew::vision

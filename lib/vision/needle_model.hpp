@@ -22,6 +22,7 @@
 // about d's axes through d's origin, applied z first. Units: m, rad.
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "geom/pose.hpp"
@@ -73,5 +74,20 @@ geom::Pose T_d_n(const NeedleModel& needle, const NeedleOffset& o);
 // The offset of a given T_d_n relative to the nominal grip (inverse of T_d_n(); exact when
 // the pose is of that form; otherwise the translation's x and the rotation's xyz angles).
 NeedleOffset needleOffset(const NeedleModel& needle, const geom::Pose& T_d_n);
+
+// Closing a driver's jaws on the needle (the model the simulator and the executor share):
+// the wire's point nearest to the jaws' axis x_d within their length (x in
+// [tip_overhang - jaw_length, tip_overhang]) is found (arc samples, then a golden-section
+// refinement); the jaws centre it (y -> 0) and lay the wire flat across their faces (its
+// tangent turned into the x-z plane about that point). p_d: that point before seating, in d;
+// T_d_n_seated: the grip after. nullopt when no point of the arc lies within the jaws'
+// length. Whether the point is close enough to be captured is the caller's decision.
+struct JawClosure {
+  double phi = 0;
+  Eigen::Vector3d p_d = Eigen::Vector3d::Zero();
+  geom::Pose T_d_n_seated = geom::Pose::Identity();
+};
+std::optional<JawClosure> closeJaws(const NeedleModel& needle, const JawModel& jaws, const geom::Pose& T_d_n,
+                                    int samples = 181);
 
 }  // namespace stentsew::vision

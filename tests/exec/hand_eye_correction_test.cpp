@@ -62,4 +62,49 @@ TEST(HandEyeCorrection, AveragesNoisyObservations) {
 }
 
 }  // namespace
+// A view far from the prediction (a garbage pose) is left out once the gate is armed; a
+// lasting change opens the gate after max_rejections views and E follows it.
+TEST(HandEyeCorrection, GateLeavesOutOutliersAndFollowsALastingChange) {
+  std::mt19937 rng(5);
+  const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_err = randomPose(rng, 0.002, 0.017);
+  const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0);
+  CorrectionGate gate;
+  gate.min_samples = 5;
+  gate.max_rejections = 4;
+  HandEyeCorrection c(T_c_r, 0.1, gate);
+  for (int k = 0; k < 10; ++k) {
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    EXPECT_TRUE(c.addObservation(T_c_r * T_err * T_r_ee * T_ee_b, T_r_ee, T_ee_b));
+  }
+  const geom::Pose E = c.E();
+  // Outliers (5 mm, or 3 deg about the body) are left out and do not move E.
+  for (int k = 0; k < 3; ++k) {
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    const geom::Pose seen = T_c_r * T_err * T_r_ee * T_ee_b;
+    geom::Pose shifted = seen;
+    shifted.translation() += Eigen::Vector3d(0.005, 0, 0);
+    geom::Pose turned = seen;
+    turned.linear() = seen.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    EXPECT_FALSE(c.addObservation(k % 2 ? shifted : turned, T_r_ee, T_ee_b));
+    EXPECT_EQ(c.rejectedInARow(), k + 1);
+  }
+  EXPECT_LT(geom::poseError(c.E(), E).translation, 1e-15);
+  // A good view resets the count.
+  const geom::Pose q = randomPose(rng, 0.3, 0.5);
+  EXPECT_TRUE(c.addObservation(T_c_r * T_err * q * T_ee_b, q, T_ee_b));
+  EXPECT_EQ(c.rejectedInARow(), 0);
+  // A lasting change of the registration (10 mm): rejected max_rejections - 1 times, then
+  // E restarts and predicts the new base exactly.
+  geom::Pose T_err2 = T_err;
+  T_err2.translation() += Eigen::Vector3d(0, 0.01, 0);
+  int rejected = 0;
+  for (int k = 0; k < 8; ++k) {
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    if (!c.addObservation(T_c_r * T_err2 * T_r_ee * T_ee_b, T_r_ee, T_ee_b)) ++rejected;
+  }
+  EXPECT_EQ(rejected, gate.max_rejections - 1);
+  const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+  EXPECT_LT(geom::poseError(c.predict(T_r_ee, T_ee_b), T_c_r * T_err2 * T_r_ee * T_ee_b).translation, 1e-9);
+}
+
 }  // namespace stentsew::exec

@@ -71,6 +71,23 @@ TEST(Pose, InterpolateEndpointsAndMidpoint) {
   EXPECT_NEAR(M.translation().x(), 1.0, 1e-12);
 }
 
+// A running mean (gain 1/n) of poses whose rotations are orthonormal only to ~1e-4 (as a
+// solver returns them) stays a rotation near theirs: it drifted away without normalising.
+TEST(Pose, RunningMeanOfSlightlyNonOrthonormalRotationsStaysARotation) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> n(0, 1e-4);
+  const Pose T = randomPose(rng, 1.0);
+  Pose mean = T;
+  for (int k = 2; k <= 300; ++k) {
+    Pose S = T;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) S.linear()(i, j) += n(rng);
+    mean = interpolate(mean, S, 1.0 / k);
+  }
+  EXPECT_TRUE(testing::isRotation(mean.linear(), 1e-9));
+  EXPECT_LT(poseError(mean, T).rotation, 1e-3);
+}
+
 TEST(Pose, FrameFromZXIsRightHanded) {
   const Eigen::Matrix3d R = frameFromZX({0, 0, 2}, {1, 0, 1});
   EXPECT_TRUE(testing::isRotation(R));
