@@ -228,7 +228,7 @@ Run addRunCommand(CLI::App& app) {
     }
     const std::size_t first = previous.size();
     if (!previous.empty() && previous.back().result == exec::StitchOutcome::Result::Aborted)
-      con.warn("the journal's run aborted at stitch {}; continuing after it", previous.back().stitch);
+      con.warn("the journal's run aborted at stitch {}; continuing after it", previous.back().stitch + 1);
     exec::ExecOptions eo;
     eo.mode = *exec::parseExecMode(a->mode);
     eo.puncture_only = a->puncture;

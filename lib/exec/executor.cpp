@@ -102,6 +102,10 @@ struct Executor::Impl {
   AttemptRecord* rec = nullptr;
   vision::NeedleModel needle;  // the needle the program's grips were learned with
   std::string phase;           // what the attempt is doing (for failure messages)
+  // A's grip as expected from its last grasp (P4 seats the needle anew), carried from
+  // stitch to stitch; unset: the program's P1 grip.
+  std::optional<geom::Pose> grip_A;
+  geom::Pose grip_B = geom::Pose::Identity();  // B's expected grip since it last closed (P2)
   // The slot as measured: from the end of the delivery on, the mean of the mandrel's poses
   // in every frame (robot C holds still while a stitch is sewn, and the per-frame errors of
   // the adaptor's pose are independent), so the estimate improves during the stitch.
@@ -284,12 +288,13 @@ struct Executor::Impl {
     if (!r.ok())
       throw AttemptFailed{ExecFailure::Unreachable, fmt::format("arm {}: transit target: {}", nameOf(arm), r.message)};
     transit(arm, r.q);
-    if (use_vision) settle(arm, T_c_tool, tol_p, tol_r);
+    // The motion that follows is servoed: a transit that ends a little off is carried on with.
+    if (use_vision) settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
   }
 
   // Holds the target, servoing, until the tool is seen within tolerance; returns the error.
   double settle(int arm, const geom::Pose& T_c_tool, double tol_p, double tol_r,
-                ExecFailure failure = ExecFailure::ServoNotConverged) {
+                ExecFailure failure = ExecFailure::ServoNotConverged, double soft_factor = 0) {
     if (!use_vision) {
       const double t_end = now() + opt.settle_timeout;
       do tick(now() + opt.control_period);
@@ -298,17 +303,31 @@ struct Executor::Impl {
     }
     const double t_end = now() + opt.settle_timeout;
     geom::PoseError e{INFINITY, INFINITY};
-    int good = 0;
+    // Converged when the median error over the last settle_frames camera frames is within
+    // tolerance (single frames scatter by about the tolerance).
+    std::vector<double> ep, er;
+    long seq = last_seq;
     while (true) {
       commandTool(arm, T_c_tool, opt.control_period);
       tick(now() + opt.control_period);
       requireTracking(arm);
-      if (const auto seen = seenTool(arm)) {
-        e = geom::poseError(*seen, T_c_tool);
-        good = (e.translation <= tol_p && e.rotation <= tol_r) ? good + 1 : 0;
-        if (good >= 3) return e.translation;
+      const auto seen = seenTool(arm);
+      if (seen && last_seq != seq) {
+        seq = last_seq;
+        const geom::PoseError f = geom::poseError(*seen, T_c_tool);
+        ep.push_back(f.translation);
+        er.push_back(f.rotation);
+        if (static_cast<int>(ep.size()) > opt.settle_frames) ep.erase(ep.begin()), er.erase(er.begin());
+        if (static_cast<int>(ep.size()) == opt.settle_frames) {
+          e = {median(ep), median(er)};
+          if (e.translation <= tol_p && e.rotation <= tol_r) return e.translation;
+        }
       }
       if (now() >= t_end) {
+        // At a primitive's end (the needle possibly in the fabric) a small miss is carried on
+        // with rather than aborting there.
+        if (soft_factor > 0 && e.translation <= soft_factor * tol_p && e.rotation <= soft_factor * tol_r)
+          return e.translation;
         // Where the arm's own kinematics (with the correction) put the tool: tells a servo that
         // cannot reach (commanded vs measured joints) from a seen pose that disagrees.
         const geom::PoseError ek = geom::poseError(
@@ -349,7 +368,8 @@ struct Executor::Impl {
     const geom::Pose end = map(ref.T_frame_tool.back());
     const double err = opt.mode == ExecMode::Replay
                            ? settle(arm, end, 0, 0)
-                           : settle(arm, end, prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+                           : settle(arm, end, prog.tolerances.servo_position, prog.tolerances.servo_rotation,
+                                    ExecFailure::ServoNotConverged, opt.loose_factor);
     rec->servo_position_error.push_back(err);
   }
 
@@ -492,6 +512,9 @@ struct Executor::Impl {
   // 1. Delivery (eq. 8). Returns the measured slot pose T_c_si.
   geom::Pose deliver(const program::Stitch& st) {
     if (!st.q_path.empty()) {
+      // The path starts where the previous stitch left C; after a retry, a resume or a
+      // restore C may be elsewhere: it goes to the path's start first (no joint jump).
+      if ((st.q_path.front() - state[kC].q).cwiseAbs().maxCoeff() > 1e-3) transit(kC, st.q_path.front());
       for (std::size_t k = 1; k < st.q_path.size(); ++k) {
         commandJoints(kC, st.q_path[k], st.t[k] - st.t[k - 1]);
         tick(now() + (st.t[k] - st.t[k - 1]));
@@ -512,6 +535,16 @@ struct Executor::Impl {
     rec->delivery_rotation_error = e.rotation;
     return T_c_si;
   }
+
+  // The grip a driver closing its jaws at T_d_n (the needle as the executor believes it in
+  // the jaws' frame) ends with: the jaws centre the wire and lay it flat
+  // (vision::closeJaws); `fallback` when no wire lies within the jaws.
+  geom::Pose seatedGrip(const geom::Pose& T_d_n, const geom::Pose& fallback) const {
+    const std::optional<vision::JawClosure> c = vision::closeJaws(needle, opt.jaws, T_d_n);
+    return c ? c->T_d_n_seated : fallback;
+  }
+
+  geom::Pose expectedGripA() const { return grip_A.value_or(prog.cycle[0].T_d_n); }
 
   geom::Pose backedOff(const geom::Pose& T_c_d) const {
     geom::Pose T = T_c_d;
@@ -548,6 +581,7 @@ struct Executor::Impl {
     phase = "P4";
     follow(kA, P[3], [&](const geom::Pose& T_n_dA) { return geom::Pose(T_c_n_P4 * T_n_dA); });
     jaw(kA, true);
+    grip_A = seatedGrip(P[3].T_frame_tool.back().inverse(), P[4].T_d_n);
     phase = "B releases the needle";
     jaw(kB, false);
     if (use_vision) {
@@ -566,13 +600,13 @@ struct Executor::Impl {
 
     // 2. P1: the needle in A, in the slot frame.
     phase = "needle in A before P1";
-    geom::Pose T_dA_n = P[0].T_d_n;
+    geom::Pose T_dA_n = expectedGripA();
     const geom::Pose T_c_n_P1_start = T_c_si * P[0].T_frame_tool.front();
     if (opt.mode == ExecMode::Replay) {
       transit(kA, P[0].q_nominal.front());
     } else {
       // The needle is shown to the camera on the way from A's home (clear of the mandrel).
-      if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, P[0].T_d_n, 0, "before P1", false);
+      if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, T_dA_n, 0, "before P1", false);
       transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
                     prog.tolerances.servo_rotation);
     }
@@ -604,6 +638,7 @@ struct Executor::Impl {
     phase = "B grasps the needle";
     approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
     jaw(kB, true);
+    grip_B = seatedGrip(P[1].T_frame_tool.front().inverse() * P[0].T_frame_tool.back(), P[2].T_d_n);
     phase = "P2";
     follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
     phase = "A releases the needle";
@@ -614,7 +649,8 @@ struct Executor::Impl {
       approach(kA, T_c_dA_release, away, false);
     }
     // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
-    const geom::Pose T_dB_n = P[2].T_d_n;
+    // B closed on the needle where P1 left it: its grip is the seated one.
+    const geom::Pose T_dB_n = grip_B;
     phase = "P3";
     follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); }, &T_dB_n);
 
@@ -624,7 +660,7 @@ struct Executor::Impl {
     if (use_vision) {
       const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
       if (opt.mode == ExecMode::Full) {
-        const geom::Pose g = grip(kB, P[2].T_d_n, 3, "after P3 (hand-over to B)");
+        const geom::Pose g = grip(kB, T_dB_n, 3, "after P3 (hand-over to B)");
         // Back to where P3 ended; the needle there is B's pose times the detected grip.
         // (Loosely: the needle's frame for P4 is measured where B stops.)
         transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), opt.loose_factor * prog.tolerances.servo_position,
@@ -638,7 +674,7 @@ struct Executor::Impl {
     phase = "needle in A after P4";
     // P5 carries the needle through free space back to the cycle's start with the expected
     // grip: the grip is detected again before the next P1, where it matters.
-    const geom::Pose T_dA_n5 = P[4].T_d_n;
+    const geom::Pose T_dA_n5 = expectedGripA();
     phase = "P5";
     follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); }, &T_dA_n5);
 
@@ -685,15 +721,32 @@ struct Executor::Impl {
   // Back to the cycle's initial state (A holding the needle, B open, both at home). A needle
   // held by B alone is handed back to A the way P4 does it; a needle no driver holds cannot
   // be restored.
+  // Until every arm and needle driver answers again (a short outage), at most
+  // device_recovery_timeout; then their faults are the restore's.
+  void awaitDevices() {
+    const double t_end = now() + opt.device_recovery_timeout;
+    while (true) {
+      bool ok = true;
+      cell::ArmState a;
+      cell::JawState j;
+      for (int i = 0; i < 3 && ok; ++i) ok = drv.arms[i]->state(a).ok();
+      for (int i = 0; i < 2 && ok; ++i) ok = drv.needle_drivers[i]->state(j).ok();
+      if (ok || now() >= t_end) return;
+      drv.clock->sleepUntil(now() + opt.control_period);
+      if (cb && cb->stop_requested && cb->stop_requested()) return;
+    }
+  }
+
   void restore() {
     phase = "restoring the cycle's initial state";
+    awaitDevices();
     const cell::JawState a = jawState(kA), b = jawState(kB);
     const bool a_closed = a == cell::JawState::Closed || a == cell::JawState::Closing;
     const bool b_closed = b == cell::JawState::Closed || b == cell::JawState::Closing;
     if (!a_closed && !b_closed) throw Unrecoverable{"neither driver holds the needle: it cannot be restored"};
     if (b_closed && !a_closed) {
       phase = "handing the needle back to A";
-      geom::Pose g = prog.cycle[2].T_d_n;
+      geom::Pose g = grip_B;
       if (opt.mode == ExecMode::Full) {
         const auto found = presentAndDetect(kB, g, 3);
         if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};
@@ -713,7 +766,7 @@ struct Executor::Impl {
     transit(kB, cell.arms[kB].q_home);
     if (opt.mode == ExecMode::Full) {
       // The needle must be in A now.
-      if (!presentAndDetect(kA, prog.cycle[0].T_d_n, 0))
+      if (!presentAndDetect(kA, expectedGripA(), 0))
         throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
     }
     transit(kA, cell.arms[kA].q_home);
@@ -758,11 +811,11 @@ struct Executor::Impl {
             restore();
           } catch (const Unrecoverable& u) {
             abort = true;
-            summary.message = fmt::format("stitch {} (slot {}): {}", st.index, st.slot, u.message);
+            summary.message = fmt::format("stitch {} (slot {}): {}", st.index + 1, st.slot, u.message);
           } catch (const AttemptFailed& f) {
             abort = true;
             if (f.failure == ExecFailure::Interrupted) stop = true;
-            summary.message = fmt::format("stitch {} (slot {}): restoring the initial state failed: {}", st.index,
+            summary.message = fmt::format("stitch {} (slot {}): restoring the initial state failed: {}", st.index + 1,
                                           st.slot, f.message);
           }
         }
@@ -770,7 +823,7 @@ struct Executor::Impl {
         if (stop) {
           stopArms();
           summary.status = RunSummary::Status::Interrupted;
-          summary.message = fmt::format("interrupted during stitch {} (slot {})", st.index, st.slot);
+          summary.message = fmt::format("interrupted during stitch {} (slot {})", st.index + 1, st.slot);
           // The unfinished stitch is neither journaled nor reported: a resumed run sews it.
           return summary;
         }
@@ -782,7 +835,7 @@ struct Executor::Impl {
       } else if (abort || prog.recovery.on_failure == program::RecoveryPolicy::OnFailure::Abort) {
         out.result = StitchOutcome::Result::Aborted;
         if (summary.message.empty())
-          summary.message = fmt::format("stitch {} (slot {}) failed {} time(s); the recovery policy aborts", st.index,
+          summary.message = fmt::format("stitch {} (slot {}) failed {} time(s); the recovery policy aborts", st.index + 1,
                                         st.slot, out.attempts.size());
         abort = true;
       } else {

@@ -61,6 +61,7 @@ struct ExecOptions {
   ExecMode mode = ExecMode::Full;
   double control_period = 0.02;     // s, set-points streamed to the arms
   double settle_timeout = 2.0;      // s to converge at a primitive's end or a delivery
+  int settle_frames = 5;            // frames whose median error must be within tolerance
   // s, how far the arms' joints lag behind a streamed ramp of set-points (their position
   // controller's velocity lag); references are commanded this far ahead.
   double arm_lag = 0.067;
@@ -71,7 +72,7 @@ struct ExecOptions {
   double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
   int needle_frames = 3;            // frames whose detections are combined (median)
-  double correction_min_gain = 0.05;
+  double correction_min_gain = 0.2;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   CorrectionGate correction_gate{10, 0.002, 1.0 * M_PI / 180, 20};  // per-frame outliers
   // The slot is averaged over the frames of the stitch whose slot lies this close to the
@@ -83,6 +84,7 @@ struct ExecOptions {
   bool puncture_only = false;
   bool pause_vision_in_transit = true;  // fetch no frames during joint-space transits
   double jaw_timeout = 1.0;         // s for a jaw to report Closed / Open
+  double device_recovery_timeout = 5.0;  // s a restore waits for drivers that stopped answering
   // Needle detection: the driver shows the needle to the camera (Executor::Impl::presentation).
   double present_tilt = 35 * M_PI / 180;  // rad, jaw axis from the optical axis
   double present_lift = 0.03;             // m towards the camera from the sewing pose
