@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "exec/io.hpp"
+#include "support/design_a_program.hpp"
 #include "support/run_cli.hpp"
 #include "support/shapes.hpp"
 
@@ -36,35 +37,11 @@ constexpr const char* kSeed = " --seed 3";
 constexpr const char* kReplay = " --mode replay";
 constexpr const char* kFull = " --puncture-only --sim-supersample 1";
 
-struct Fixture {
-  std::string dir, program;
-};
+using Fixture = testing::ProgramFixture;
 
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture x;
-    x.dir = testing::tempDir("run_fault");
-    const std::string src = STENTSEW_SOURCE_DIR;
-    auto check = [&](const std::string& args) {
-      const auto r = runCli(args + " --quiet", x.dir);
-      if (r.code != 0) throw std::runtime_error(args + ": " + r.err);
-    };
-    check("design '" + src + "/designs/A.yaml' -o '" + x.dir + "/A.stl'");
-    check("plan '" + x.dir + "/A.stl' -o '" + x.dir + "/A.plan.yaml'");
-    check("learn '" + src + "/demos' -o '" + x.dir + "/primitives.yaml'");
-    x.program = x.dir + "/A.program.yaml";
-    check("compile '" + x.dir + "/A.plan.yaml' '" + x.dir + "/primitives.yaml' -o '" + x.program + "'");
-    return x;
-  }();
-  return f;
-}
+const Fixture& fixture() { return testing::designAProgram("run_fault"); }
 
-std::string fresh(const std::string& name) {
-  const std::string d = fixture().dir + "/" + name;
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::string fresh(const std::string& name) { return testing::freshDir(fixture(), name); }
 
 // One servoed reference as executed: its phase (P1 .. P5, "withdrawing the needle"), the
 // arm and the cell-clock times of its first and last control period.
