@@ -561,8 +561,10 @@ struct Executor::Impl {
       commandTool(arm, geom::interpolate(from, to, std::min(1.0, (t + opt.arm_lag) / opt.approach_time)), opt.control_period);
       tick(t0 + t);
     }
+    // A grasp still captures the wire a little off (the jaws' capture range is ~1 mm).
     const double f = precise ? 1.0 : opt.loose_factor;
-    settle(arm, to, f * prog.tolerances.servo_position, f * prog.tolerances.servo_rotation);
+    settle(arm, to, f * prog.tolerances.servo_position, f * prog.tolerances.servo_rotation,
+           ExecFailure::ServoNotConverged, precise ? opt.loose_factor : 1.5);
   }
 
   // P4 and the hand-over to A: A approaches the needle held by B (seen at T_c_n), follows

@@ -74,7 +74,7 @@ struct ExecOptions {
   int needle_frames = 3;            // frames whose detections are combined (median)
   double correction_min_gain = 0.2;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
-  CorrectionGate correction_gate{10, 0.002, 1.0 * M_PI / 180, 20};  // per-frame outliers
+  CorrectionGate correction_gate{10, 0.005, 3.0 * M_PI / 180, 10};  // per-frame garbage poses
   // The slot is averaged over the frames of the stitch whose slot lies this close to the
   // one measured at the delivery's end.
   double slot_gate_position = 0.001;        // m
