@@ -57,10 +57,14 @@ PoseError poseError(const Pose& T_a, const Pose& T_b) {
 }
 
 Pose interpolate(const Pose& T_0, const Pose& T_1, double s) {
-  // Normalised: a rotation estimated by a solver may be orthonormal only to ~1e-6, and a
-  // running mean of such poses would otherwise drift away from the rotations.
-  const Eigen::Quaterniond q0 = Eigen::Quaterniond(T_0.linear()).normalized(),
-                           q1 = Eigen::Quaterniond(T_1.linear()).normalized();
+  // Normalised when off unit length: a rotation estimated by a solver may be orthonormal
+  // only to ~1e-6, and a running mean of such poses would otherwise drift away from the
+  // rotations (exact rotations are left bit for bit as they were).
+  const auto unit = [](Eigen::Quaterniond q) {
+    if (std::abs(q.squaredNorm() - 1.0) > 1e-12) q.normalize();
+    return q;
+  };
+  const Eigen::Quaterniond q0 = unit(Eigen::Quaterniond(T_0.linear())), q1 = unit(Eigen::Quaterniond(T_1.linear()));
   return makePose(q0.slerp(s, q1).toRotationMatrix(),
                   (1.0 - s) * T_0.translation() + s * T_1.translation());
 }
