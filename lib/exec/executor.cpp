@@ -134,6 +134,17 @@ struct Executor::Impl {
 
   double now() const { return drv.clock->now(); }
 
+  // A trace sample's common part: what the attempt is doing and the slot as measured.
+  TraceSample traceSample(int arm, double t) const {
+    TraceSample ts;
+    ts.t = t;
+    ts.phase = phase;
+    ts.arm = arm;
+    ts.slot = rec ? rec->slot : -1;
+    ts.T_c_si = T_c_si;
+    return ts;
+  }
+
   void check(const cell::Status& s) {
     if (!s.ok() && s.fault != cell::FaultKind::LostFrame)
       throw AttemptFailed{ExecFailure::DriverFault, fmt::format("{}: {}: {}", s.device, cell::toString(s.fault), s.message)};
@@ -172,14 +183,9 @@ struct Executor::Impl {
       if (!b.found) continue;
       const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure);
       if (cb && cb->trace) {
-        TraceSample ts;
+        TraceSample ts = traceSample(i, f.t_exposure);
         ts.kind = TraceSample::Observation;
-        ts.t = f.t_exposure;
-        ts.phase = phase;
-        ts.arm = i;
-        ts.slot = rec ? rec->slot : -1;
         ts.T_c_tool_target = b.T_c_b_frame * T_ee_body[i].inverse() * T_ee_tool[i];
-        ts.T_c_si = T_c_si;
         cb->trace(ts);
       }
       if (!q) continue;
@@ -347,13 +353,8 @@ struct Executor::Impl {
     const double t0 = now();
     for (double tau = 0; tau < ref.duration + 1e-9; tau += opt.control_period) {
       if (cb && cb->trace) {
-        TraceSample ts;
-        ts.t = now();
-        ts.phase = phase;
-        ts.arm = arm;
-        ts.slot = rec ? rec->slot : -1;
+        TraceSample ts = traceSample(arm, now());
         ts.T_c_tool_target = map(sample(ref, tau));
-        ts.T_c_si = T_c_si;
         if (T_d_n) ts.T_d_n = *T_d_n, ts.needle_reference = true;
         cb->trace(ts);
       }
