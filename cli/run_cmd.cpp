@@ -82,7 +82,7 @@ class SimTracer {
     obs_ << "t_exposure,t,phase,arm,dx_c,dy_c,dz_c,deg\n";
     out_ << "t,phase,arm,slot,slot_dx,slot_dy,slot_dz,slot_deg,tool_dx,tool_dy,tool_dz,tool_deg,grip_mm,grip_deg,"
             "tip_x,tip_y,tip_z,tip_true_x,tip_true_y,tip_true_z,centre_true_x,centre_true_y,centre_true_z,"
-            "centre_x,centre_y,centre_z\n";
+            "centre_x,centre_y,centre_z,grip_err_x,grip_err_y,grip_err_z,grip_err_rx,grip_err_ry,grip_err_rz\n";
   }
   void operator()(const exec::TraceSample& ts) {
     const sim::SimWorld& w0 = *world_;
@@ -129,11 +129,18 @@ class SimTracer {
       const geom::Pose T_s_n_true = T_s_c * T_c_tool * T_d_n_true;
       const Eigen::Vector3d tip = 1e3 * (T_si_n * nm.tip()), tip_t = 1e3 * (T_s_n_true * nm.tip());
       const Eigen::Vector3d c = 1e3 * T_si_n.translation(), c_t = 1e3 * T_s_n_true.translation();
-      out_ << fmt::format(",{:.4f},{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}",
+      // The true grip relative to the one used, in the jaw frame d: how far d's origin (the
+      // grip point) and the needle's orientation are off (rotation vector).
+      const geom::Pose dT = T_d_n_true * ts.T_d_n.inverse();
+      const Eigen::AngleAxisd aa(dT.linear());
+      const Eigen::Vector3d dp = 1e3 * dT.translation(), dr = aa.angle() * aa.axis() * 180 / M_PI;
+      out_ << fmt::format(",{:.4f},{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}"
+                          ",{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f}",
                           1e3 * g.translation, g.rotation * 180 / M_PI, tip.x(), tip.y(), tip.z(), tip_t.x(), tip_t.y(),
-                          tip_t.z(), c_t.x(), c_t.y(), c_t.z(), c.x(), c.y(), c.z());
+                          tip_t.z(), c_t.x(), c_t.y(), c_t.z(), c.x(), c.y(), c.z(), dp.x(), dp.y(), dp.z(), dr.x(),
+                          dr.y(), dr.z());
     } else {
-      out_ << ",,,,,,,,,,,,,,";
+      out_ << ",,,,,,,,,,,,,,,,,,,,";
     }
     out_ << "\n";
   }

@@ -63,7 +63,8 @@ std::optional<geom::Pose> CellVision::pose(Body b, double t) const {
 }
 
 vision::NeedleDetection CellVision::detectNeedle(Body driver, const vision::NeedleModel& needle,
-                                                 const vision::JawModel& jaws) const {
+                                                 const vision::JawModel& jaws,
+                                                 const vision::NeedleSearchRange* range) const {
   vision::NeedleDetection none;
   const int b = static_cast<int>(driver);
   if (!have_frame_ || b == 0 || !at_exposure_[b]) {
@@ -74,7 +75,9 @@ vision::NeedleDetection CellVision::detectNeedle(Body driver, const vision::Need
   std::vector<vision::NeedleView> views{{last_frame_.left, camera_.left, T_c_d}};
   if (!last_frame_.right.empty() && camera_.right.width > 0)
     views.push_back({last_frame_.right, camera_.right, camera_.T_l_r.inverse() * T_c_d});
-  return vision::detectNeedle(views, needle, jaws, options_.needle);
+  vision::NeedleDetectorOptions o = options_.needle;
+  if (range) o.range = *range;
+  return vision::detectNeedle(views, needle, jaws, o);
 }
 
 }  // namespace stentsew::exec

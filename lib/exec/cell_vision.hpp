@@ -59,9 +59,10 @@ class CellVision {
 
   // The needle in a driver's jaws in the newest processed frame, with the jaw pose from the
   // filtered adaptor pose at that frame's exposure. `needle` is the model to search with
-  // (its grip_angle sets the nominal grip the offsets are relative to).
-  vision::NeedleDetection detectNeedle(Body driver, const vision::NeedleModel& needle,
-                                       const vision::JawModel& jaws) const;
+  // (its grip_angle sets the nominal grip the offsets are relative to); `range`, when
+  // given, replaces the options' search range.
+  vision::NeedleDetection detectNeedle(Body driver, const vision::NeedleModel& needle, const vision::JawModel& jaws,
+                                       const vision::NeedleSearchRange* range = nullptr) const;
 
   const vision::StereoCamera& camera() const { return camera_; }
   const std::vector<vision::MarkerBody>& bodies() const { return bodies_; }

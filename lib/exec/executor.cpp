@@ -95,6 +95,7 @@ struct Executor::Impl {
   std::array<geom::Pose, 3> T_ee_body, T_ee_tool;
   std::array<cell::ArmState, 3> state;
   std::array<std::optional<Eigen::VectorXd>, 3> q_cmd;
+  std::array<std::optional<geom::Pose>, 3> target;  // the tool's last servoed target (c)
   long last_seq = -1;
   bool vision_paused = false;  // joint-space transits: no frames fetched (nor rendered)
   double vision_resumed = 0;   // s, when servoing last resumed
@@ -192,7 +193,8 @@ struct Executor::Impl {
       const geom::Pose T_r_ee = robot::forwardKinematics(cell.arms[i].model, *q);
       // The frame's own estimate: the filter's, at the exposure time, lags in every
       // acceleration of the arm; E's running mean does the smoothing.
-      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, T_r_ee, T_ee_body[i]);
+      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, T_r_ee, T_ee_body[i],
+                             T_ee_body[i].inverse() * T_ee_tool[i]);
     }
   }
 
@@ -240,6 +242,7 @@ struct Executor::Impl {
                           fmt::format("arm {}: {} ({:.2f} mm, {:.2f} deg from the target)", nameOf(arm), r.message,
                                       1e3 * r.position_error, r.rotation_error * kDeg)};
     commandJoints(arm, r.q, duration);
+    target[arm] = T_c_tool;
   }
 
   void commandJoints(int arm, const Eigen::VectorXd& q, double duration) {
@@ -250,6 +253,7 @@ struct Executor::Impl {
   // Joint-space move (not servoed), then waits until the arm has stopped.
   void transit(int arm, const Eigen::VectorXd& q) {
     const Eigen::VectorXd q0 = seed(arm);
+    target[arm].reset();
     const double dmax = (q - q0).cwiseAbs().maxCoeff();
     const double T = std::max(opt.min_transit, dmax / opt.transit_speed);
     const double t0 = now();
@@ -285,7 +289,22 @@ struct Executor::Impl {
   }
 
   // Transit to where the tool must be (through the correction and IK), then settle.
-  void transitToTool(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, double tol_p, double tol_r) {
+  // `linear`: within linear_range of where the tool is seen, the move is a servoed straight
+  // line instead (the tool's origin on the line, its orientation interpolated about it,
+  // staying on the arm's current IK branch): a joint-space move that turns the wrist swings
+  // a needle at the end of the driver through a wide arc (B, between the slot and where it
+  // shows the needle, into the mandrel's side).
+  void transitToTool(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, double tol_p, double tol_r,
+                     bool linear = false) {
+    if (use_vision && linear)
+      if (const std::optional<geom::Pose> from = seenTool(arm);
+          from && (from->translation() - T_c_tool.translation()).norm() < opt.linear_range) {
+        const geom::PoseError d = geom::poseError(*from, T_c_tool);
+        const double T = std::max({opt.approach_time, d.translation / opt.linear_speed, d.rotation / opt.linear_turn_rate});
+        moveLinear(arm, *from, T_c_tool, T);
+        settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
+        return;
+      }
     const geom::Pose T_r_ee = corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]);
     robot::IkOptions ik;
     ik.limit_margin = 1.0 / kDeg;
@@ -348,25 +367,38 @@ struct Executor::Impl {
 
   // Follows a reference: the tool's camera pose from the reference pose at each period.
   // `T_d_n`: the grip a needle reference is mapped through (traced only).
+  // `blend`: the reference starts where the tool's last target was, the difference to the
+  // mapped reference fading out (smoothly, in the tool's frame) over the whole reference: a
+  // free-space reference whose frame puts its start elsewhere than the tool is (P5, in the
+  // needle's frame at the cycle's start, begins where the hand-over left A).
   template <class Map>
-  void follow(int arm, const program::Reference& ref, Map map, const geom::Pose* T_d_n = nullptr) {
+  void follow(int arm, const program::Reference& ref, Map map_ref, const geom::Pose* T_d_n = nullptr,
+              bool blend = false) {
+    geom::Pose D0 = geom::Pose::Identity();
+    if (blend && target[arm] && opt.mode != ExecMode::Replay) D0 = map_ref(ref.T_frame_tool.front()).inverse() * *target[arm];
+    const auto map = [&](const geom::Pose& T, double tau) {
+      if (!blend) return geom::Pose(map_ref(T));
+      const double s = std::clamp(tau / std::max(ref.duration, 1e-9), 0.0, 1.0);
+      return geom::Pose(map_ref(T) * geom::interpolate(D0, geom::Pose::Identity(), s * s * (3 - 2 * s)));
+    };
     const double t0 = now();
     for (double tau = 0; tau < ref.duration + 1e-9; tau += opt.control_period) {
       if (cb && cb->trace) {
         TraceSample ts = traceSample(arm, now());
-        ts.T_c_tool_target = map(sample(ref, tau));
+        ts.T_c_tool_target = map(sample(ref, tau), tau);
         if (T_d_n) ts.T_d_n = *T_d_n, ts.needle_reference = true;
         cb->trace(ts);
       }
       if (opt.mode == ExecMode::Replay) {
         commandJoints(arm, sampleJoints(ref, tau + opt.control_period + opt.arm_lag), opt.control_period);
       } else {
-        commandTool(arm, map(sample(ref, tau + opt.control_period + opt.arm_lag)), opt.control_period);
+        const double ahead = tau + opt.control_period + opt.arm_lag;
+        commandTool(arm, map(sample(ref, ahead), ahead), opt.control_period);
         requireTracking(arm);
       }
       tick(t0 + tau + opt.control_period);
     }
-    const geom::Pose end = map(ref.T_frame_tool.back());
+    const geom::Pose end = map(ref.T_frame_tool.back(), ref.duration);
     const double err = opt.mode == ExecMode::Replay
                            ? settle(arm, end, 0, 0)
                            : settle(arm, end, prog.tolerances.servo_position, prog.tolerances.servo_rotation,
@@ -398,8 +430,13 @@ struct Executor::Impl {
 
   // The needle in a driver's jaws, from needle_frames new frames (median of the found
   // offsets). Returns the grip T_d_n, or nullopt when it is not there.
-  std::optional<geom::Pose> detectGrip(int driver, const geom::Pose& T_d_n_expected, int after_primitive) {
+  // `narrow`: search only this box's half-widths about the expected grip (else the
+  // detector's range about the nominal one).
+  std::optional<geom::Pose> detectGrip(int driver, const geom::Pose& T_d_n_expected, int after_primitive,
+                                       const vision::NeedleSearchRange* narrow = nullptr) {
     const GripSearch search = gripSearch(needle, T_d_n_expected);
+    std::optional<vision::NeedleSearchRange> box;
+    if (narrow) box = *narrow, box->centre = search.expected;
     std::vector<vision::NeedleDetection> found;
     int tried = 0;
     const double t_end = now() + 2.0;
@@ -408,7 +445,8 @@ struct Executor::Impl {
       tick(now() + opt.control_period);
       if (last_seq == seq) continue;
       seq = last_seq;
-      const vision::NeedleDetection d = vision->detectNeedle(driver == kA ? Body::DriverA : Body::DriverB, search.model, opt.jaws);
+      const vision::NeedleDetection d =
+          vision->detectNeedle(driver == kA ? Body::DriverA : Body::DriverB, search.model, opt.jaws, box ? &*box : nullptr);
       if (d.status == vision::NeedleStatus::NotInView) continue;  // the jaws' pose is not known in this frame
       ++tried;
       if (d.status == vision::NeedleStatus::Found) found.push_back(d);
@@ -445,8 +483,9 @@ struct Executor::Impl {
   // camera. The needle's plane (perpendicular to x_d at the nominal grip) is then seen at
   // present_tilt from face-on and the adaptor's markers at 90 deg - present_tilt or less;
   // at the sewing pose itself the camera looks along the needle's plane (edge-on).
-  // `variant` 1: a second place (farther out, higher) when the first shows no needle.
-  geom::Pose presentation(int arm, int variant = 0) const {
+  // `lateral`: moved this far across (horizontally, perpendicular to the offset); `farther`:
+  // present_offset and present_lift grown by 1 cm and 2 cm.
+  geom::Pose presentation(int arm, double lateral, bool farther) const {
     const Eigen::Vector3d z(0, 0, 1);
     // Beside the mandrel, towards the arm's base, so that the table is behind the needle;
     // the jaws pointing from the arm towards the sewing pose.
@@ -461,21 +500,92 @@ struct Executor::Impl {
     const Eigen::Vector3d y = -e1;
     Eigen::Matrix3d R;
     R << x, y, x.cross(y);
-    const double offset = opt.present_offset + 0.01 * variant, lift = opt.present_lift + 0.02 * variant;
-    return geom::makePose(R, sew + offset * side - lift * z);
+    const double offset = opt.present_offset + (farther ? 0.01 : 0.0), lift = opt.present_lift + (farther ? 0.02 : 0.0);
+    return geom::makePose(R, sew + offset * side + lateral * z.cross(side) - lift * z);
   }
 
-  // Shows the needle at the presentation pose and detects it; a second place when the first
-  // shows none (or loses the adaptor).
-  std::optional<geom::Pose> presentAndDetect(int driver, const geom::Pose& expected, int after_primitive) {
-    for (int variant = 0; variant < 2; ++variant) {
+  // How clearly the needle, held with grip T_d_n by jaws at T_c_d, stands against the
+  // background: the image distance (px, left camera) of the needle's centre from the
+  // silhouettes of the mandrel with its adaptor (a capsule about m's z axis over the slots'
+  // extent and the adaptor, as measured now) and of the other driver (its adaptor and
+  // shaft), less the needle's projected radius. Markers and the mandrel's edges behind the
+  // wire hide it from the detector.
+  double presentationClearance(int driver, const geom::Pose& T_c_d, const geom::Pose& T_d_n) const {
+    const vision::CameraModel& cam = vision->camera().left;
+    const double f = cam.K(0, 0);
+    const Eigen::Vector3d n_c = T_c_d * T_d_n.translation();
+    if (n_c.z() <= 1e-3) return -INFINITY;
+    const Eigen::Vector2d p = cam.project(n_c);
+    const double needle_px = f * needle.radius / n_c.z();
+    double clearance = INFINITY;
+    const auto capsule = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+      if (a.z() <= 1e-3 || b.z() <= 1e-3) return;
+      const Eigen::Vector2d pa = cam.project(a), pb = cam.project(b);
+      const Eigen::Vector2d ab = pb - pa;
+      const double s = ab.squaredNorm() > 1e-9 ? std::clamp((p - pa).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const double r_px = f * radius / std::min(a.z(), b.z());
+      clearance = std::min(clearance, (pa + s * ab - p).norm() - r_px - needle_px);
+    };
+    // The mandrel: its axis over the slots' extent (and the adaptor's), radius the slots'.
+    const geom::Pose T_c_m = slot_T_c_m;
+    const geom::Pose T_m_adaptor = T_ee_tool[kC].inverse() * T_ee_body[kC];
+    const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
+    double z_lo = T_m_adaptor.translation().z() - ad.length / 2, z_hi = z_lo + ad.length, r = ad.across_flats / 2;
+    for (const program::Stitch& st : prog.stitches) {
+      const Eigen::Vector3d o = st.T_m_s.translation();
+      z_lo = std::min(z_lo, o.z()), z_hi = std::max(z_hi, o.z());
+      r = std::max(r, std::hypot(o.x(), o.y()));
+    }
+    capsule(T_c_m * Eigen::Vector3d(0, 0, z_lo), T_c_m * Eigen::Vector3d(0, 0, z_hi), 1.1 * r);
+    const int other = 1 - driver;
+    if (const auto T_c_b = vision->pose(bodyOf(other), now())) {
+      const cell::PrismAdaptor& oa = cell.needle_drivers[other].adaptor;
+      const Eigen::Vector3d centre = T_c_b->translation();
+      capsule(centre, centre, 0.75 * std::max(oa.across_flats, oa.length));
+      capsule(centre, (*T_c_b * T_ee_body[other].inverse() * T_ee_tool[other]).translation(), 0.004);
+    }
+    return clearance;
+  }
+
+  // Shows the needle at a presentation pose and detects it; a second place when the first
+  // shows none (or loses the adaptor). The places are ranked by presentationClearance: the
+  // first in order of preference that is clear by present_clearance px, else the clearest.
+  // `near_expected`: the expected grip is a measured or predicted one, so the search is
+  // first confined to ExecOptions::grip_box about it (a false optimum elsewhere in the
+  // detector's wide range cannot win), then widened when the needle is not found there.
+  std::optional<geom::Pose> presentAndDetect(int driver, const geom::Pose& expected, int after_primitive,
+                                             bool near_expected) {
+    struct Place {
+      geom::Pose T_c_d;
+      double clearance;
+    };
+    std::vector<Place> places;
+    for (bool farther : {false, true})
+      for (double lateral : {0.0, 0.02, -0.02, 0.04, -0.04}) {
+        const geom::Pose T = presentation(driver, lateral, farther);
+        places.push_back({T, presentationClearance(driver, T, expected)});
+      }
+    std::stable_sort(places.begin(), places.end(), [&](const Place& a, const Place& b) {
+      const bool ca = a.clearance >= opt.present_clearance, cb = b.clearance >= opt.present_clearance;
+      return ca != cb ? ca : (!ca && a.clearance > b.clearance);
+    });
+    int shown = 0;
+    for (std::size_t k = 0; k < places.size() && shown < 2; ++k) {
+      const bool last = k + 1 == places.size();
       try {
-        transitToTool(driver, presentation(driver, variant), nullptr, 3 * prog.tolerances.servo_position,
-                      3 * prog.tolerances.servo_rotation);
+        transitToTool(driver, places[k].T_c_d, nullptr, 3 * prog.tolerances.servo_position,
+                      3 * prog.tolerances.servo_rotation, driver == kB);
       } catch (const AttemptFailed& f) {
-        if (variant == 1 || (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged)) throw;
+        // Out of reach: the next place; lost or not converged: it counts as shown.
+        if (f.failure == ExecFailure::Unreachable && !last) continue;
+        if (shown == 1 || last || (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged))
+          throw;
+        ++shown;
         continue;
       }
+      ++shown;
+      if (near_expected)
+        if (auto T = detectGrip(driver, expected, after_primitive, &opt.grip_box)) return T;
       if (auto T = detectGrip(driver, expected, after_primitive)) return T;
     }
     return std::nullopt;
@@ -486,7 +596,8 @@ struct Executor::Impl {
   // After a hand-over (`handover`) a grip farther from the expected one than the program's
   // needle tolerance means a bad hand-over; before P1 any grip the detector finds (within its
   // search range) is adapted to.
-  geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when, bool handover = true) {
+  geom::Pose grip(int driver, const geom::Pose& expected, int after_primitive, const char* when, bool handover,
+                  bool near_expected) {
     if (opt.mode != ExecMode::Full) return expected;
     // Lift the needle clear of the fabric and the mandrel first (servoed, straight up).
     if (const std::optional<geom::Pose> seen = seenTool(driver)) {
@@ -494,7 +605,7 @@ struct Executor::Impl {
       lifted.translation().z() -= opt.present_lift;
       approach(driver, *seen, lifted, false);
     }
-    const std::optional<geom::Pose> T = presentAndDetect(driver, expected, after_primitive);
+    const std::optional<geom::Pose> T = presentAndDetect(driver, expected, after_primitive, near_expected);
     if (!T)
       throw AttemptFailed{ExecFailure::NeedleNotFound,
                           fmt::format("{}: no needle detected in driver {}'s jaws", when, nameOf(driver))};
@@ -553,15 +664,40 @@ struct Executor::Impl {
     return T;
   }
 
+  // To a tool pose near the mandrel holding the needle: a joint-space move between distant
+  // poses may sweep the needle through the mandrel, so the tool transits to a pose
+  // transit_lift above T_c_tool (towards the camera) and comes down from there in a
+  // servoed straight line. `precise`: settle there within the servo tolerance (else
+  // loose_factor x it).
+  void transitFromAbove(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, bool precise,
+                        bool linear = false) {
+    if (!use_vision) {
+      transitToTool(arm, T_c_tool, q_hint, 0, 0);
+      return;
+    }
+    geom::Pose above = T_c_tool;
+    above.translation().z() -= opt.transit_lift;
+    transitToTool(arm, above, q_hint, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, linear);
+    approach(arm, above, T_c_tool, precise);
+  }
+
+  // The tool servoed along the straight line from `from` to `to` in `duration` s (smooth
+  // start and stop), without a settle.
+  void moveLinear(int arm, const geom::Pose& from, const geom::Pose& to, double duration) {
+    const double t0 = now();
+    for (double t = opt.control_period; t < duration + 1e-9; t += opt.control_period) {
+      const double s = std::min(1.0, (t + opt.arm_lag) / duration);
+      commandTool(arm, geom::interpolate(from, to, s * s * (3 - 2 * s)), opt.control_period);
+      requireTracking(arm);
+      tick(t0 + t);
+    }
+  }
+
   // A servoed straight-line approach of a driver from its current target to T_c_d.
   // `precise`: to a grasp (the servo tolerance); otherwise away from one (loose_factor x it).
   void approach(int arm, const geom::Pose& from, const geom::Pose& to, bool precise = true) {
     if (!use_vision) return;
-    const double t0 = now();
-    for (double t = opt.control_period; t < opt.approach_time + 1e-9; t += opt.control_period) {
-      commandTool(arm, geom::interpolate(from, to, std::min(1.0, (t + opt.arm_lag) / opt.approach_time)), opt.control_period);
-      tick(t0 + t);
-    }
+    moveLinear(arm, from, to, opt.approach_time);
     // A grasp still captures the wire a little off (the jaws' capture range is ~1 mm).
     const double f = precise ? 1.0 : opt.loose_factor;
     settle(arm, to, f * prog.tolerances.servo_position, f * prog.tolerances.servo_rotation,
@@ -609,9 +745,8 @@ struct Executor::Impl {
       transit(kA, P[0].q_nominal.front());
     } else {
       // The needle is shown to the camera on the way from A's home (clear of the mandrel).
-      if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, T_dA_n, 0, "before P1", false);
-      transitToTool(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), prog.tolerances.servo_position,
-                    prog.tolerances.servo_rotation);
+      if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, T_dA_n, 0, "before P1", false, grip_A.has_value());
+      transitFromAbove(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), true);
     }
     const geom::Pose T_c_n0 = T_c_n_P1_start;  // the needle at the cycle's start, as executed
     // B waits open, backed off from P2's start.
@@ -663,11 +798,10 @@ struct Executor::Impl {
     if (use_vision) {
       const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
       if (opt.mode == ExecMode::Full) {
-        const geom::Pose g = grip(kB, T_dB_n, 3, "after P3 (hand-over to B)");
+        const geom::Pose g = grip(kB, T_dB_n, 3, "after P3 (hand-over to B)", true, true);
         // Back to where P3 ended; the needle there is B's pose times the detected grip.
         // (Loosely: the needle's frame for P4 is measured where B stops.)
-        transitToTool(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), opt.loose_factor * prog.tolerances.servo_position,
-                      opt.loose_factor * prog.tolerances.servo_rotation);
+        transitFromAbove(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), false, true);
         T_c_n_P4 = seenOrFail(kB) * g;
       } else {
         T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
@@ -679,7 +813,8 @@ struct Executor::Impl {
     // grip: the grip is detected again before the next P1, where it matters.
     const geom::Pose T_dA_n5 = expectedGripA();
     phase = "P5";
-    follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); }, &T_dA_n5);
+    follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); }, &T_dA_n5,
+           true);
 
     // 5. Tension.
     phase = "tension";
@@ -751,12 +886,12 @@ struct Executor::Impl {
       phase = "handing the needle back to A";
       geom::Pose g = grip_B;
       if (opt.mode == ExecMode::Full) {
-        const auto found = presentAndDetect(kB, g, 3);
+        const auto found = presentAndDetect(kB, g, 3, true);
         if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};
         g = *found;
         // Where B hands over: where P3 ends, in the sewing pose's frame.
-        transitToTool(kB, T_c_sew() * prog.cycle[2].T_frame_tool.back() * g.inverse(), &prog.cycle[2].q_nominal.back(),
-                      prog.tolerances.servo_position, prog.tolerances.servo_rotation);
+        transitFromAbove(kB, T_c_sew() * prog.cycle[2].T_frame_tool.back() * g.inverse(), &prog.cycle[2].q_nominal.back(),
+                         true, true);
       }
       const geom::Pose T_c_n = use_vision ? geom::Pose(seenOrFail(kB) * g)
                                           : geom::Pose(T_c_sew() * prog.cycle[2].T_frame_tool.back());
@@ -769,7 +904,7 @@ struct Executor::Impl {
     transit(kB, cell.arms[kB].q_home);
     if (opt.mode == ExecMode::Full) {
       // The needle must be in A now.
-      if (!presentAndDetect(kA, expectedGripA(), 0))
+      if (!presentAndDetect(kA, expectedGripA(), 0, grip_A.has_value()))
         throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
     }
     transit(kA, cell.arms[kA].q_home);

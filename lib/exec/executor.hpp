@@ -69,12 +69,23 @@ struct ExecOptions {
   double min_transit = 0.5;         // s, shortest transit
   double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
   double approach_time = 1.0;       // s
+  double transit_lift = 0.02;       // m: to poses near the mandrel from this far above them
+  double linear_range = 0.12;       // m: moves shorter than this are servoed straight lines
+  double linear_speed = 0.04;       // m/s along them
+  double linear_turn_rate = 0.8;    // rad/s
   double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
   int needle_frames = 3;            // frames whose detections are combined (median)
+  // Half-widths of the needle search about an expected grip: a grasp's prediction is off by
+  // the hand-over's slip and the error of what the grasp was aimed at (in the simulated cell
+  // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.
+  vision::NeedleSearchRange grip_box{0.003, 20 * M_PI / 180, 20 * M_PI / 180, 20 * M_PI / 180, {}};
   double correction_min_gain = 0.2;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
-  CorrectionGate correction_gate{10, 0.005, 3.0 * M_PI / 180, 10};  // per-frame garbage poses
+  // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
+  // off for up to 2 s) are left out of the correction: the gate is at the tool (good frames
+  // scatter by ~0.5 mm in depth and 0.15 deg there); 100 rejections in a row (5 s) reopen it.
+  CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 100};
   // The slot is averaged over the frames of the stitch whose slot lies this close to the
   // one measured at the delivery's end.
   double slot_gate_position = 0.001;        // m
@@ -89,6 +100,7 @@ struct ExecOptions {
   double present_tilt = 35 * M_PI / 180;  // rad, jaw axis from the optical axis
   double present_lift = 0.03;             // m towards the camera from the sewing pose
   double present_offset = 0.03;           // m sideways from the sewing pose, towards the arm
+  double present_clearance = 25;          // px between the needle and the mandrel or the other driver
   vision::JawModel jaws;
   CellVisionOptions vision;
 };

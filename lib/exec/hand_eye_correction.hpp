@@ -15,9 +15,10 @@
 // i.e. the error between where x is seen and where it must be, mapped to the flange and
 // applied at the camera rate. Frames: c camera, r the arm's nominal base, ee flange.
 //
-// Outliers: once `gate.min_samples` samples are in, a view whose body lies farther than
-// gate.position / gate.rotation from where E predicts it (a pose from a partly hidden or
-// grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
+// Outliers: once `gate.min_samples` samples are in, a view in which a frame x rigid on the
+// body (T_b_x: the tool, where the error matters; the body itself by default) lies farther
+// than gate.position / gate.rotation from where E predicts it (a pose from a partly hidden
+// or grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
 // opens (the error really changed, e.g. the arm was re-registered) and E restarts from the
 // next sample.
 #include "geom/pose.hpp"
@@ -39,7 +40,8 @@ class HandEyeCorrection {
 
   // One observation: the body seen at T_c_b_seen while the flange was at T_r_ee (nominal
   // FK of the measured joints at the exposure time). False when the gate left it out.
-  bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b);
+  bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b,
+                      const geom::Pose& T_b_x = geom::Pose::Identity());
   void reset() { E_ = geom::Pose::Identity(); samples_ = 0; rejected_ = 0; }
   int rejectedInARow() const { return rejected_; }
 

@@ -31,7 +31,7 @@ cv::Rect needleSearchRoi(const CameraModel& camera, const geom::Pose& T_c_d,
       for (int c = -1; c <= 1; ++c)
         for (int d = -1; d <= 1; ++d) {
           const geom::Pose T_c_n =
-              T_c_d * T_d_n(needle, {a * range.tx, b * range.rx, c * range.ry, d * range.rz});
+              T_c_d * T_d_n(needle, range.at(a, b, c, d));
           for (const Vector3d& p : pts) {
             const Vector3d q = T_c_n * p;
             if (q.z() <= 1e-3) return {};
@@ -195,7 +195,7 @@ struct RefineData {
 };
 
 NeedleOffset fromUnit(const double* x, const NeedleSearchRange& r) {
-  return {x[0] * r.tx, x[1] * r.rx, x[2] * r.ry, x[3] * r.rz};
+  return r.at(x[0], x[1], x[2], x[3]);
 }
 
 double refineObjective(unsigned, const double* x, double*, void* data) {
@@ -443,7 +443,8 @@ NeedleOffset fitNeedleCentreline(const std::vector<NeedleView>& views, const Nee
   const std::vector<ViewData> used = prepareViews(views, needle, opt, rois);
   if (used.empty()) return start;
   const NeedleSearchRange& r = opt.range;
-  const std::array<double, 4> x{start.tx / r.tx, start.rx / r.rx, start.ry / r.ry, start.rz / r.rz};
+  const std::array<double, 4> x{(start.tx - r.centre.tx) / r.tx, (start.rx - r.centre.rx) / r.rx,
+                                (start.ry - r.centre.ry) / r.ry, (start.rz - r.centre.rz) / r.rz};
   const CentrelineFit fit = fitCentreline(used, needle, driverSolid(jaws, opt), x, opt);
   return fromUnit(fit.x.data(), r);
 }
@@ -476,8 +477,8 @@ NeedleDetection detectNeedle(const std::vector<NeedleView>& views, const NeedleM
     for (int b = 0; b < opt.grid_rx; ++b)
       for (int c = 0; c < opt.grid_ry; ++c)
         for (int d = 0; d < opt.grid_rz; ++d) {
-          const NeedleOffset o{grid(opt.grid_tx, a) * r.tx, grid(opt.grid_rx, b) * r.rx,
-                               grid(opt.grid_ry, c) * r.ry, grid(opt.grid_rz, d) * r.rz};
+          const NeedleOffset o = r.at(grid(opt.grid_tx, a), grid(opt.grid_rx, b), grid(opt.grid_ry, c),
+                                      grid(opt.grid_rz, d));
           cells.push_back({{a, b, c, d}, scorer(o, model, true)});
         }
   std::sort(cells.begin(), cells.end(), [](const Cell& p, const Cell& q) { return p.score > q.score; });

@@ -59,13 +59,20 @@ struct NeedleOffset {
   double tx = 0, rx = 0, ry = 0, rz = 0;  // m, rad
 };
 
-// The paper's search range (Fig. 7): +-5 mm along the jaws, +-10, +-60, +-30 deg.
+// The detector's search box: centre +- the half-widths per parameter (m, rad). The default
+// is the paper's search range (Fig. 7) about the nominal grip: +-5 mm along the jaws,
+// +-10, +-60, +-30 deg; a narrow box about an expected grip searches near it only.
 struct NeedleSearchRange {
   double tx = 0.005;
   double rx = 10 * M_PI / 180, ry = 60 * M_PI / 180, rz = 30 * M_PI / 180;
+  NeedleOffset centre;
   bool contains(const NeedleOffset& o) const {
-    return std::abs(o.tx) <= tx && std::abs(o.rx) <= rx && std::abs(o.ry) <= ry &&
-           std::abs(o.rz) <= rz;
+    return std::abs(o.tx - centre.tx) <= tx && std::abs(o.rx - centre.rx) <= rx &&
+           std::abs(o.ry - centre.ry) <= ry && std::abs(o.rz - centre.rz) <= rz;
+  }
+  // centre + u * half-width for u in [-1, 1]^4.
+  NeedleOffset at(double u_tx, double u_rx, double u_ry, double u_rz) const {
+    return {centre.tx + u_tx * tx, centre.rx + u_rx * rx, centre.ry + u_ry * ry, centre.rz + u_rz * rz};
   }
 };
 

@@ -107,4 +107,35 @@ TEST(HandEyeCorrection, GateLeavesOutOutliersAndFollowsALastingChange) {
   EXPECT_LT(geom::poseError(c.predict(T_r_ee, T_ee_b), T_c_r * T_err2 * T_r_ee * T_ee_b).translation, 1e-9);
 }
 
+// The gate judges a view where the error matters: a frame x rigid on the body (the tool,
+// 0.1 m beyond the adaptor). A 0.5 deg turn of the seen adaptor moves it by 0.5 mm but x by
+// ~1 mm: within a 0.8 mm gate at the body, outside it at x.
+TEST(HandEyeCorrection, GateJudgesTheErrorAtTheGivenFrame) {
+  std::mt19937 rng(9);
+  const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_err = randomPose(rng, 0.002, 0.017);
+  const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0);
+  const geom::Pose T_b_x(Eigen::Translation3d(0.1, 0, 0));
+  CorrectionGate gate;
+  gate.min_samples = 5;
+  gate.position = 0.0008;
+  gate.rotation = 0.02;  // the rotation alone passes
+  HandEyeCorrection at_body(T_c_r, 0.1, gate), at_x(T_c_r, 0.1, gate);
+  for (int k = 0; k < 8; ++k) {
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    const geom::Pose seen = T_c_r * T_err * T_r_ee * T_ee_b;
+    EXPECT_TRUE(at_body.addObservation(seen, T_r_ee, T_ee_b));
+    EXPECT_TRUE(at_x.addObservation(seen, T_r_ee, T_ee_b, T_b_x));
+  }
+  const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+  geom::Pose seen = T_c_r * T_err * T_r_ee * T_ee_b;
+  // Turned 0.5 deg about the body's z axis through a point 0.05 m from its origin along -x:
+  // the body moves by 0.44 mm, x (0.15 m from the pivot) by 1.3 mm.
+  const geom::Pose turn = geom::Pose(Eigen::Translation3d(-0.05, 0, 0)) *
+                          geom::Pose(Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitZ())) *
+                          geom::Pose(Eigen::Translation3d(0.05, 0, 0));
+  seen = seen * turn;
+  EXPECT_TRUE(at_body.addObservation(seen, T_r_ee, T_ee_b));
+  EXPECT_FALSE(at_x.addObservation(seen, T_r_ee, T_ee_b, T_b_x));
+}
+
 }  // namespace stentsew::exec

@@ -250,6 +250,49 @@ TEST(NeedleDetector, RegionOfInterestCoversTheSearchEnvelopeAndOutOfViewIsReport
   EXPECT_FALSE(r.message.empty());
 }
 
+// A search box about an expected grip (NeedleSearchRange::centre): the result lies inside
+// it, a box about the truth finds it about as well as the full range does (medians within
+// 0.1 mm / 1 deg), and a box that excludes the truth cannot report it.
+TEST(NeedleDetector, ANarrowBoxAboutAnExpectedGripSearchesOnlyThere) {
+  const vision::StereoCamera cam = test::cellStereoCamera();
+  const sim::StereoRenderer renderer(cam);
+  const vision::NeedleModel needle;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Errors inside, full;
+  for (int i = 0; i < 16; ++i) {
+    const test::NeedleCase c = test::randomNeedleCase(rng, true, needle);
+    const sim::StereoFrame f = renderer.render(c.scene, geom::Pose::Identity(), 500 + i);
+    const std::vector<vision::NeedleView> views{{f.left.image, cam.left, c.T_l_d},
+                                                {f.right.image, cam.right, cam.T_l_r.inverse() * c.T_l_d}};
+    vision::NeedleDetectorOptions o;
+    o.range = {0.002, 12 * M_PI / 180, 12 * M_PI / 180, 12 * M_PI / 180, {}};
+    // The expected grip: the truth off by up to 1 mm and 6 deg per axis.
+    o.range.centre = {c.offset.tx + 0.001 * u(rng), c.offset.rx + 0.1 * u(rng), c.offset.ry + 0.1 * u(rng),
+                      c.offset.rz + 0.1 * u(rng)};
+    const vision::NeedleDetection r = vision::detectNeedle(views, needle, {}, o);
+    EXPECT_TRUE(o.range.contains(r.offset)) << i;
+    EXPECT_EQ(r.status, vision::NeedleStatus::Found) << i;
+    add(inside, r.offset, c.offset);
+    add(full, vision::detectNeedle(views, needle, {}).offset, c.offset);
+    // A box whose ry interval lies 30 deg away from the truth.
+    vision::NeedleDetectorOptions away = o;
+    away.range.centre = c.offset;
+    away.range.centre.ry += (c.offset.ry > 0 ? -1 : 1) * 30 * M_PI / 180;
+    const vision::NeedleDetection w = vision::detectNeedle(views, needle, {}, away);
+    EXPECT_TRUE(away.range.contains(w.offset)) << i;
+    EXPECT_GT(std::abs(w.offset.ry - c.offset.ry), 17 * M_PI / 180) << i;
+  }
+  std::printf("a 2 mm / 12 deg box about the truth (off by <= 1 mm, 6 deg), %zu images:\n", inside.tx.size());
+  print(inside);
+  std::printf("the full range on the same images:\n");
+  print(full);
+  EXPECT_LE(percentile(inside.tx, 0.5), percentile(full.tx, 0.5) + 0.1);
+  EXPECT_LE(percentile(inside.rx, 0.5), percentile(full.rx, 0.5) + 1.0);
+  EXPECT_LE(percentile(inside.ry, 0.5), percentile(full.ry, 0.5) + 1.0);
+  EXPECT_LE(percentile(inside.rz, 0.5), percentile(full.rz, 0.5) + 1.0);
+}
+
 TEST(NeedleDetector, BadInputIsRejected) {
   const vision::StereoCamera cam = test::cellStereoCamera();
   std::mt19937 rng(6);
