@@ -431,12 +431,30 @@ struct Executor::Impl {
   // The needle in a driver's jaws, from needle_frames new frames (median of the found
   // offsets). Returns the grip T_d_n, or nullopt when it is not there.
   // `narrow`: search only this box's half-widths about the expected grip (else the
-  // detector's range about the nominal one).
+  // detector's range about the nominal one). The detector's offsets turn the needle about
+  // the grip point but cannot slide the wire through the jaws along the arc (a grasp aimed
+  // at a needle whose in-plane rotation was misjudged closes on another point of the arc),
+  // so a narrow search also tries grip angles grip_slide and 2 grip_slide either side of
+  // the expected one in the first frame and keeps the one whose detection scores best.
   std::optional<geom::Pose> detectGrip(int driver, const geom::Pose& T_d_n_expected, int after_primitive,
                                        const vision::NeedleSearchRange* narrow = nullptr) {
-    const GripSearch search = gripSearch(needle, T_d_n_expected);
-    std::optional<vision::NeedleSearchRange> box;
-    if (narrow) box = *narrow, box->centre = search.expected;
+    std::vector<GripSearch> searches{gripSearch(needle, T_d_n_expected)};
+    if (narrow) {
+      const geom::Pose T = searches[0].flipped ? geom::Pose(T_d_n_expected * arcFlip(needle)) : T_d_n_expected;
+      for (double k : {-2.0, -1.0, 1.0, 2.0}) {
+        GripSearch c = searches[0];
+        c.model.grip_angle = std::clamp(c.model.grip_angle + k * opt.grip_slide, 0.0, needle.arc);
+        c.expected = vision::needleOffset(c.model, T);
+        searches.push_back(c);
+      }
+    }
+    const auto boxFor = [&](const GripSearch& c) {
+      std::optional<vision::NeedleSearchRange> box;
+      if (narrow) box = *narrow, box->centre = c.expected;
+      return box;
+    };
+    const Body body = driver == kA ? Body::DriverA : Body::DriverB;
+    int chosen = searches.size() == 1 ? 0 : -1;
     std::vector<vision::NeedleDetection> found;
     int tried = 0;
     const double t_end = now() + 2.0;
@@ -445,19 +463,33 @@ struct Executor::Impl {
       tick(now() + opt.control_period);
       if (last_seq == seq) continue;
       seq = last_seq;
-      const vision::NeedleDetection d =
-          vision->detectNeedle(driver == kA ? Body::DriverA : Body::DriverB, search.model, opt.jaws, box ? &*box : nullptr);
-      if (d.status == vision::NeedleStatus::NotInView) continue;  // the jaws' pose is not known in this frame
+      vision::NeedleDetection d;
+      if (chosen < 0) {
+        double best = -INFINITY;
+        for (std::size_t k = 0; k < searches.size(); ++k) {
+          const auto box = boxFor(searches[k]);
+          vision::NeedleDetection dk = vision->detectNeedle(body, searches[k].model, opt.jaws, box ? &*box : nullptr);
+          if (dk.status == vision::NeedleStatus::NotInView) break;
+          const double score = dk.objective + (dk.status == vision::NeedleStatus::Found ? 1.0 : 0.0);
+          if (score > best) best = score, d = dk, chosen = static_cast<int>(k);
+        }
+        if (chosen < 0) continue;  // the jaws' pose is not known in this frame
+      } else {
+        const auto box = boxFor(searches[chosen]);
+        d = vision->detectNeedle(body, searches[chosen].model, opt.jaws, box ? &*box : nullptr);
+        if (d.status == vision::NeedleStatus::NotInView) continue;
+      }
       ++tried;
       if (d.status == vision::NeedleStatus::Found) found.push_back(d);
     }
     GripRecord g;
     g.after_primitive = after_primitive;
     g.driver = nameOf(driver);
-    if (2 * static_cast<int>(found.size()) < std::max(tried, 1)) {
+    if (chosen < 0 || 2 * static_cast<int>(found.size()) < std::max(tried, 1)) {
       rec->grips.push_back(g);
       return std::nullopt;
     }
+    const GripSearch& search = searches[chosen];
     std::vector<double> tx, rx, ry, rz, sc;
     for (const auto& d : found) {
       tx.push_back(d.offset.tx), rx.push_back(d.offset.rx), ry.push_back(d.offset.ry), rz.push_back(d.offset.rz);
@@ -569,20 +601,22 @@ struct Executor::Impl {
       const bool ca = a.clearance >= opt.present_clearance, cb = b.clearance >= opt.present_clearance;
       return ca != cb ? ca : (!ca && a.clearance > b.clearance);
     });
-    int shown = 0;
-    for (std::size_t k = 0; k < places.size() && shown < 2; ++k) {
+    // At most two places where the needle was looked for, and four reached or not (an
+    // adaptor hidden or a servo that does not converge at one place: the next).
+    int shown = 0, visited = 0;
+    for (std::size_t k = 0; k < places.size() && shown < 2 && visited < 4; ++k) {
       const bool last = k + 1 == places.size();
       try {
         transitToTool(driver, places[k].T_c_d, nullptr, 3 * prog.tolerances.servo_position,
                       3 * prog.tolerances.servo_rotation, driver == kB);
       } catch (const AttemptFailed& f) {
-        // Out of reach: the next place; lost or not converged: it counts as shown.
         if (f.failure == ExecFailure::Unreachable && !last) continue;
-        if (shown == 1 || last || (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged))
+        ++visited;
+        if (last || visited == 4 || (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged))
           throw;
-        ++shown;
         continue;
       }
+      ++visited;
       ++shown;
       if (near_expected)
         if (auto T = detectGrip(driver, expected, after_primitive, &opt.grip_box)) return T;

@@ -80,6 +80,7 @@ struct ExecOptions {
   // the hand-over's slip and the error of what the grasp was aimed at (in the simulated cell
   // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.
   vision::NeedleSearchRange grip_box{0.003, 20 * M_PI / 180, 20 * M_PI / 180, 20 * M_PI / 180, {}};
+  double grip_slide = 8 * M_PI / 180;  // rad along the arc between the grip angles tried (detectGrip)
   double correction_min_gain = 0.2;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
