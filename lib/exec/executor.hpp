@@ -84,9 +84,11 @@ struct ExecOptions {
   double correction_min_gain = 0.2;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
-  // off for up to 2 s) are left out of the correction: the gate is at the tool (good frames
-  // scatter by ~0.5 mm in depth and 0.15 deg there); 100 rejections in a row (5 s) reopen it.
-  CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 100};
+  // off, for seconds where the arm holds still) are left out of the correction: the gate is
+  // at the tool (good frames scatter by ~0.5 mm in depth and 0.15 deg there). A registration
+  // does not change during a run: only 600 rejections in a row (30 s) reopen it (after 5 s
+  // it reopened on a held biased view, and E then rejected P1's good frames).
+  CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 600};
   // The slot is averaged over the frames of the stitch whose slot lies this close to the
   // one measured at the delivery's end.
   double slot_gate_position = 0.001;        // m
