@@ -114,6 +114,11 @@ struct Executor::Impl {
   geom::Pose slot_T_m_s = geom::Pose::Identity();
   geom::Pose slot_T_c_m = geom::Pose::Identity();
   int slot_frames = 0;   // frames in the mean; -1: not measuring
+  // The mandrel with its adaptor as a capsule about m's z axis (presentationClearance): over
+  // the slots' and the adaptor's extent along z, radius the slots' (or the adaptor's).
+  struct MandrelCapsule {
+    double z_lo = 0, z_hi = 0, radius = 0;  // m
+  } mandrel_capsule;
   geom::Pose slot_delivered = geom::Pose::Identity();  // the filter's slot at the delivery's end
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
@@ -123,6 +128,16 @@ struct Executor::Impl {
       corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain, opt.correction_gate);
     T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
     T_ee_tool[kC] = cell.T_ee_m;
+    const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
+    MandrelCapsule& mc = mandrel_capsule;
+    mc.z_lo = (T_ee_tool[kC].inverse() * T_ee_body[kC]).translation().z() - ad.length / 2;
+    mc.z_hi = mc.z_lo + ad.length;
+    mc.radius = ad.across_flats / 2;
+    for (const program::Stitch& st : prog.stitches) {
+      const Eigen::Vector3d o = st.T_m_s.translation();
+      mc.z_lo = std::min(mc.z_lo, o.z()), mc.z_hi = std::max(mc.z_hi, o.z());
+      mc.radius = std::max(mc.radius, std::hypot(o.x(), o.y()));
+    }
     for (int i = 0; i < 2; ++i) {
       T_ee_body[i] = cell.needle_drivers[i].adaptor.T_ee_adaptor;
       T_ee_tool[i] = cell.needle_drivers[i].T_ee_d;
@@ -439,15 +454,9 @@ struct Executor::Impl {
   std::optional<geom::Pose> detectGrip(int driver, const geom::Pose& T_d_n_expected, int after_primitive,
                                        const vision::NeedleSearchRange* narrow = nullptr) {
     std::vector<GripSearch> searches{gripSearch(needle, T_d_n_expected)};
-    if (narrow) {
-      const geom::Pose T = searches[0].flipped ? geom::Pose(T_d_n_expected * arcFlip(needle)) : T_d_n_expected;
-      for (double k : {-2.0, -1.0, 1.0, 2.0}) {
-        GripSearch c = searches[0];
-        c.model.grip_angle = std::clamp(c.model.grip_angle + k * opt.grip_slide, 0.0, needle.arc);
-        c.expected = vision::needleOffset(c.model, T);
-        searches.push_back(c);
-      }
-    }
+    if (narrow)
+      for (double k : {-2.0, -1.0, 1.0, 2.0})
+        searches.push_back(gripSearchAt(needle, T_d_n_expected, searches[0].model.grip_angle + k * opt.grip_slide));
     const auto boxFor = [&](const GripSearch& c) {
       std::optional<vision::NeedleSearchRange> box;
       if (narrow) box = *narrow, box->centre = c.expected;
@@ -558,17 +567,8 @@ struct Executor::Impl {
       const double r_px = f * radius / std::min(a.z(), b.z());
       clearance = std::min(clearance, (pa + s * ab - p).norm() - r_px - needle_px);
     };
-    // The mandrel: its axis over the slots' extent (and the adaptor's), radius the slots'.
-    const geom::Pose T_c_m = slot_T_c_m;
-    const geom::Pose T_m_adaptor = T_ee_tool[kC].inverse() * T_ee_body[kC];
-    const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
-    double z_lo = T_m_adaptor.translation().z() - ad.length / 2, z_hi = z_lo + ad.length, r = ad.across_flats / 2;
-    for (const program::Stitch& st : prog.stitches) {
-      const Eigen::Vector3d o = st.T_m_s.translation();
-      z_lo = std::min(z_lo, o.z()), z_hi = std::max(z_hi, o.z());
-      r = std::max(r, std::hypot(o.x(), o.y()));
-    }
-    capsule(T_c_m * Eigen::Vector3d(0, 0, z_lo), T_c_m * Eigen::Vector3d(0, 0, z_hi), 1.1 * r);
+    const MandrelCapsule& mc = mandrel_capsule;
+    capsule(slot_T_c_m * Eigen::Vector3d(0, 0, mc.z_lo), slot_T_c_m * Eigen::Vector3d(0, 0, mc.z_hi), 1.1 * mc.radius);
     const int other = 1 - driver;
     if (const auto T_c_b = vision->pose(bodyOf(other), now())) {
       const cell::PrismAdaptor& oa = cell.needle_drivers[other].adaptor;
@@ -703,12 +703,9 @@ struct Executor::Impl {
   // transit_lift above T_c_tool (towards the camera) and comes down from there in a
   // servoed straight line. `precise`: settle there within the servo tolerance (else
   // loose_factor x it).
+  // Precondition: use_vision (the servoed modes).
   void transitFromAbove(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, bool precise,
                         bool linear = false) {
-    if (!use_vision) {
-      transitToTool(arm, T_c_tool, q_hint, 0, 0);
-      return;
-    }
     geom::Pose above = T_c_tool;
     above.translation().z() -= opt.transit_lift;
     transitToTool(arm, above, q_hint, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, linear);

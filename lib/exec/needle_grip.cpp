@@ -12,15 +12,24 @@ geom::Pose arcFlip(const vision::NeedleModel& needle) {
   return F;
 }
 
-GripSearch gripSearch(const vision::NeedleModel& needle, const geom::Pose& T_d_n_expected) {
+namespace {
+
+// z_n along +x_d (the nominal grip's orientation), else the flipped description.
+bool flips(const geom::Pose& T_d_n) { return T_d_n.linear().col(2).x() < 0; }
+
+}  // namespace
+
+GripSearch gripSearchAt(const vision::NeedleModel& needle, const geom::Pose& T_d_n_expected, double grip_angle) {
   GripSearch s;
   s.model = needle;
-  geom::Pose T = T_d_n_expected;
-  // z_n along +x_d (the nominal grip's orientation), else the flipped description.
-  if (T.linear().col(2).x() < 0) {
-    T = T * arcFlip(needle);
-    s.flipped = true;
-  }
+  s.model.grip_angle = std::clamp(grip_angle, 0.0, needle.arc);
+  s.flipped = flips(T_d_n_expected);
+  s.expected = vision::needleOffset(s.model, s.flipped ? geom::Pose(T_d_n_expected * arcFlip(needle)) : T_d_n_expected);
+  return s;
+}
+
+GripSearch gripSearch(const vision::NeedleModel& needle, const geom::Pose& T_d_n_expected) {
+  const geom::Pose T = flips(T_d_n_expected) ? geom::Pose(T_d_n_expected * arcFlip(needle)) : T_d_n_expected;
   // The grip angle whose offset form reproduces T best (exactly for a pose of that form):
   // a grid over the arc, then golden-section refinement around the best node.
   const auto residual = [&](double g) {
@@ -44,9 +53,7 @@ GripSearch gripSearch(const vision::NeedleModel& needle, const geom::Pose& T_d_n
     else
       lo = a;
   }
-  s.model.grip_angle = 0.5 * (lo + hi);
-  s.expected = vision::needleOffset(s.model, T);
-  return s;
+  return gripSearchAt(needle, T_d_n_expected, 0.5 * (lo + hi));
 }
 
 geom::Pose gripFromDetection(const GripSearch& search, const geom::Pose& T_d_n_found) {

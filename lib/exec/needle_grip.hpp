@@ -25,6 +25,8 @@ struct GripSearch {
 
 geom::Pose arcFlip(const vision::NeedleModel& needle);  // F (an involution)
 GripSearch gripSearch(const vision::NeedleModel& needle, const geom::Pose& T_d_n_expected);
+// The same description with the grip angle given (clamped to [0, arc]) instead of fitted.
+GripSearch gripSearchAt(const vision::NeedleModel& needle, const geom::Pose& T_d_n_expected, double grip_angle);
 // The needle's pose from a detection made with `search.model`.
 geom::Pose gripFromDetection(const GripSearch& search, const geom::Pose& T_d_n_found);
 

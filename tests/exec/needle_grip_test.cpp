@@ -37,5 +37,31 @@ TEST(NeedleGrip, AnyGripAlongTheArcOrFlippedIsRecovered) {
   }
 }
 
+// A given grip angle (detectGrip's candidates along the arc): the fitted search is the
+// special case at the fitted angle; at another angle the flip is the same, the angle is
+// clamped to the arc, and the expected offset is the model's description of the same pose.
+TEST(NeedleGrip, AGivenGripAngleDescribesTheSamePose) {
+  const vision::NeedleModel needle;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1), g(0.3, needle.arc - 0.3);
+  for (int k = 0; k < 50; ++k) {
+    vision::NeedleModel m = needle;
+    m.grip_angle = g(rng);
+    geom::Pose T = vision::T_d_n(m, {0.001 * u(rng), 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng)});
+    if (k % 2) T = T * arcFlip(needle);
+    const GripSearch fitted = gripSearch(needle, T);
+    const GripSearch same = gripSearchAt(needle, T, fitted.model.grip_angle);
+    EXPECT_EQ(same.flipped, fitted.flipped) << k;
+    EXPECT_DOUBLE_EQ(same.expected.tx, fitted.expected.tx) << k;
+    EXPECT_DOUBLE_EQ(same.expected.rz, fitted.expected.rz) << k;
+    const GripSearch other = gripSearchAt(needle, T, fitted.model.grip_angle + 0.14);
+    EXPECT_EQ(other.flipped, fitted.flipped) << k;
+    const geom::Pose T_unflipped = other.flipped ? geom::Pose(T * arcFlip(needle)) : T;
+    EXPECT_EQ(vision::needleOffset(other.model, T_unflipped).rx, other.expected.rx) << k;
+    EXPECT_LE(gripSearchAt(needle, T, needle.arc + 1).model.grip_angle, needle.arc);
+    EXPECT_GE(gripSearchAt(needle, T, -1).model.grip_angle, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace stentsew::exec
