@@ -1,9 +1,8 @@
 #include "sim/renderer.hpp"
 
-#include <random>
-
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <map>
 #include <random>
@@ -750,8 +749,13 @@ StereoRenderer::StereoRenderer(const vision::StereoCamera& stereo, RenderOptions
 
 StereoFrame StereoRenderer::render(const Scene& scene, const geom::Pose& T_r_l,
                                    std::uint64_t seed) const {
-  return {left_.render(scene, T_r_l, seed),
-          right_.render(scene, T_r_l * T_l_r_, seed * 6364136223846793005ull + 1442695040888963407ull)};
+  // The two cameras' renderers share nothing but the scene: the right image on a thread of
+  // its own.
+  std::future<Frame> right = std::async(std::launch::async, [&] {
+    return right_.render(scene, T_r_l * T_l_r_, seed * 6364136223846793005ull + 1442695040888963407ull);
+  });
+  Frame left = left_.render(scene, T_r_l, seed);
+  return {std::move(left), right.get()};
 }
 
 }  // namespace stentsew::sim
