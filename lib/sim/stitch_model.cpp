@@ -48,6 +48,8 @@ StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_m
     return fail(FailureCause::NeedleHandling,
                 r.entry_in_slot ? "the needle left the slot under the fabric (hit the mandrel)"
                                 : "the needle pierced the fabric outside the slot");
+  if (r.withdrawn)
+    return fail(FailureCause::StitchStentMissing, "the needle was withdrawn through its entry");
   if (!r.exited) return fail(FailureCause::NeedleHandling, "the needle did not come out");
   if (!r.through) return fail(FailureCause::NeedleHandling, "the needle is still in the fabric");
   if (!r.straddles)
@@ -109,6 +111,16 @@ StitchTracker::Event StitchTracker::update(double t, const geom::Pose& T_m_n) {
         StitchRecord r;
         const double s = prev_height_ / (prev_height_ - h_tip);
         r.entry_m = prev_tip_ + s * (tip - prev_tip_);
+        // The tip going in again through the hole it was withdrawn from (a tip that touched
+        // the fabric, came back up, then pierced): the same puncture.
+        if (!records_.empty() && records_.back().withdrawn &&
+            (records_.back().entry_m - r.entry_m).norm() <= needle_.wire_diameter) {
+          StitchRecord& back = records_.back();
+          back.withdrawn = back.exited = false;
+          state_ = State::TipIn;
+          checkBody(back, pts, heights);
+          break;
+        }
         r.t_entry = t;
         int best = -1;
         for (int i = 0; i < static_cast<int>(fabric_->slots().size()) && best < 0; ++i)
@@ -134,6 +146,12 @@ StitchTracker::Event StitchTracker::update(double t, const geom::Pose& T_m_n) {
         r.exit_m = prev_tip_ + s * (tip - prev_tip_);
         r.t_exit = t;
         r.exited = true;
+        if ((r.exit_m - r.entry_m).norm() <= needle_.wire_diameter) {
+          r.withdrawn = true;
+          state_ = State::Clear;
+          event = Event::Exit;
+          break;
+        }
         const int slot = fabric_->slotIndex(r.slot);
         r.straddles = fabric_->wireSide(slot, r.entry_m) != fabric_->wireSide(slot, r.exit_m);
         r.geometric_size = fabric_->surfaceDistance(r.entry_m, r.exit_m);

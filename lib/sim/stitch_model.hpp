@@ -39,6 +39,9 @@ struct StitchRecord {
   double t_tight = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d entry_m = Eigen::Vector3d::Zero(), exit_m = Eigen::Vector3d::Zero();
   bool exited = false, through = false;
+  // The tip came back out through its own entry hole (within a wire diameter of it): no
+  // stitch, unless the tip goes in again there (the record then continues).
+  bool withdrawn = false;
   bool entry_in_slot = false;
   bool misses_slot = false;
   bool touches = false;

@@ -174,10 +174,59 @@ TEST_F(StitchModelTest, NeedleRetractedThroughItsEntryIsNoStitch) {
   for (double psi = 0.2; psi > -M_PI / 2; psi -= 0.001) tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
   ASSERT_EQ(tracker.records().size(), 1u);
   const StitchRecord& r = tracker.records()[0];
-  EXPECT_TRUE(r.exited);
+  EXPECT_TRUE(r.withdrawn);
+  EXPECT_FALSE(r.through);
   EXPECT_LT((r.entry_m - r.exit_m).norm(), 1e-5);
   EXPECT_FALSE(r.straddles);
   EXPECT_EQ(scoreStitch(&r, 1, false).cause, FailureCause::StitchStentMissing);
+}
+
+// A tip that touches the fabric, comes back up through the same hole and then pierces
+// there for real (a demonstration's P1 rests the tip on the fabric): one stitch, scored as
+// the sweep without the touch.
+TEST_F(StitchModelTest, TipTouchingThenPiercingTheSameHoleIsOneStitch) {
+  const int slot = 3;
+  const geom::Pose& T_m_s = fabric.slots()[fabric.slotIndex(slot)].T_m_s;
+  const double h = std::sqrt(needle.radius * needle.radius - 4e-6);
+  const Sweep plain = sweep(fabric, needle, slot, 0.0, 0.0, h);
+  ASSERT_TRUE(plain.complete);
+  for (const double depth : {1e-6, 2e-5, 1e-4}) {  // m: how far the touch dents below the surface
+    StitchTracker tracker(fabric, needle);
+    int k = 0;
+    const auto at = [&](double psi, double dz) {
+      tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h + dz, psi, needle.arc));
+    };
+    // The tip's entry angle: where the circle meets z = 0 (psi measured as in T_s_n_sweep).
+    double psi = -M_PI / 2;
+    for (; psi < 0.2; psi += 0.0005) {
+      at(psi, 0);
+      if (tracker.active()) break;
+    }
+    ASSERT_TRUE(tracker.active());
+    // Pressed down a little, lifted clear, then the sweep goes on through the fabric.
+    for (double dz = 0; dz > -depth; dz -= depth / 20) at(psi, dz);
+    for (double dz = -depth; dz < 2e-4; dz += depth / 20 + 1e-6) at(psi, dz);
+    EXPECT_FALSE(tracker.active()) << depth;
+    for (; psi < -M_PI / 2 + 2.1 * M_PI; psi += 2.1 * M_PI / 4000) at(psi, 0);
+    ASSERT_EQ(tracker.records().size(), 1u) << depth;
+    const StitchRecord& r = tracker.records().back();
+    EXPECT_TRUE(r.through) << depth;
+    EXPECT_FALSE(r.withdrawn) << depth;
+    EXPECT_LT((r.entry_m - plain.record.entry_m).norm(), 2e-5) << depth;
+    EXPECT_LT((r.exit_m - plain.record.exit_m).norm(), 2e-6) << depth;
+    EXPECT_TRUE(r.straddles) << depth;
+    EXPECT_TRUE(scoreStitch(&r, 1, false).success) << depth;
+  }
+  // Withdrawn and pierced elsewhere (2 mm along the slot): two punctures, the second scored.
+  StitchTracker tracker(fabric, needle);
+  int k = 0;
+  for (double psi = -M_PI / 2; psi < 0.2; psi += 0.001) tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
+  for (double psi = 0.2; psi > -M_PI / 2; psi -= 0.001) tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
+  for (double psi = -M_PI / 2; psi < -M_PI / 2 + 2.1 * M_PI; psi += 0.001)
+    tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0.002, 0, h, psi, needle.arc));
+  ASSERT_EQ(tracker.records().size(), 2u);
+  EXPECT_TRUE(tracker.records()[0].withdrawn);
+  EXPECT_TRUE(tracker.records()[1].through);
 }
 
 }  // namespace
