@@ -81,7 +81,10 @@ struct ExecOptions {
   // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.
   vision::NeedleSearchRange grip_box{0.003, 20 * M_PI / 180, 20 * M_PI / 180, 20 * M_PI / 180, {}};
   double grip_slide = 8 * M_PI / 180;  // rad along the arc between the grip angles tried (detectGrip)
-  double correction_min_gain = 0.2;
+  // E's gain floor: the registration is rigid, so E is the mean of the last ~1 / gain
+  // frames' samples (5 s at 20 fps). Single frames scatter by ~0.6 mm along the optical
+  // axis; a floor of 0.2 (5 frames) passed that on to the tool (+-0.4 mm in depth in P1).
+  double correction_min_gain = 0.01;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
   // off, for seconds where the arm holds still) are left out of the correction: the gate is
