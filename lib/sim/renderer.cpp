@@ -332,6 +332,9 @@ struct Renderer::Cache {
   std::map<std::pair<std::string, int>, cv::Mat> bits;
   // Per-render buffers.
   cv::Mat radiance, depth, owner;  // CV_32F, CV_32F, CV_32S
+  // Per canvas row, the columns [lo, hi] the last render may have drawn (lo > hi: none):
+  // only they are reset to the background for the next one. Empty: reset everything.
+  std::vector<int> drawn_lo, drawn_hi;
 
   // Canvas sample (I, J) <-> undistorted pixel; normalised ray coordinates.
   // A tile of sample offsets within their cells, in samples (uniform in [-0.5, 0.5)),
@@ -490,8 +493,23 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   if (c.background.empty() || !(c.bg_params == scene.background)) {
     c.background = makeBackground(scene.background, c.W, c.H, s, scene.background.pattern_seed);
     c.bg_params = scene.background;
+    c.drawn_lo.clear();
   }
-  c.background.copyTo(c.radiance);
+  if (c.drawn_lo.empty()) {
+    c.background.copyTo(c.radiance);
+    c.depth.setTo(std::numeric_limits<float>::infinity());
+    c.owner.setTo(-1);
+  } else {
+    for (int J = 0; J < c.H; ++J) {
+      const int lo = c.drawn_lo[J], n = c.drawn_hi[J] - lo + 1;
+      if (n <= 0) continue;
+      std::copy_n(c.background.ptr<float>(J) + lo, n, c.radiance.ptr<float>(J) + lo);
+      std::fill_n(c.depth.ptr<float>(J) + lo, n, std::numeric_limits<float>::infinity());
+      std::fill_n(c.owner.ptr<int>(J) + lo, n, -1);
+    }
+  }
+  c.drawn_lo.assign(c.H, c.W);
+  c.drawn_hi.assign(c.H, -1);
   if (!c.jitter.empty()) {
     // The tile from another place in every render: a static scene's quantisation error
     // changes from frame to frame and averages out over frames.
@@ -499,8 +517,6 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     c.jitter_i0 = static_cast<int>(g() % kJitterTile);
     c.jitter_j0 = static_cast<int>(g() % kJitterTile);
   }
-  c.depth.setTo(std::numeric_limits<float>::infinity());
-  c.owner.setTo(-1);
 
   // Ground truth and facets.
   std::vector<Facet> facets;
@@ -612,6 +628,9 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       const cv::Vec2f* jit = c.jitter.empty() ? nullptr : c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
       int lo = i0, hi = i1;
       rowSpan(J, lo, hi);
+      if (lo > hi) continue;
+      c.drawn_lo[J] = std::min(c.drawn_lo[J], lo);
+      c.drawn_hi[J] = std::max(c.drawn_hi[J], hi);
       for (int I = lo; I <= hi; ++I) {
         const cv::Vec2f o = jit ? jit[(I + c.jitter_i0) % kJitterTile] : cv::Vec2f(0, 0);
         const double y = y_row + o[1] / (s * fy);

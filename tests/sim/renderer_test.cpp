@@ -262,6 +262,33 @@ TEST(Renderer, DeterministicForSeedAndNoiseDiffersBetweenSeeds) {
   EXPECT_NEAR(stddev[0], 2.0 * std::sqrt(2.0), 0.3);  // two independent sigma = 2 noises
 }
 
+// A renderer resets only what its last frame drew: after frames of other scenes (the
+// adaptor elsewhere, nearer, then gone) it renders a scene exactly as a fresh renderer does,
+// image and marker truth.
+TEST(Renderer, ReusedRendererMatchesAFreshOne) {
+  const vision::CameraModel cam = cellCamera();
+  std::mt19937 rng(5);
+  for (bool jitter : {false, true}) {
+    sim::RenderOptions o;
+    o.jitter = jitter;
+    const sim::Renderer reused(cam, o);
+    std::vector<sim::Scene> scenes;
+    for (int k = 0; k < 4; ++k) scenes.push_back(mandrelAdaptorScene(adaptorFacingCamera(rng, 8, k, 0.5, 0.04)));
+    geom::Pose T_near = scenes[1].adaptors[0].T_r_a;
+    T_near.translation() *= 0.6;  // covers more of the image
+    scenes.push_back(mandrelAdaptorScene(T_near));
+    scenes.push_back(sim::Scene{});
+    scenes.push_back(scenes[0]);
+    for (std::size_t k = 0; k < scenes.size(); ++k) {
+      const sim::Frame a = reused.render(scenes[k], geom::Pose::Identity(), 100 + k);
+      const sim::Frame b = sim::Renderer(cam, o).render(scenes[k], geom::Pose::Identity(), 100 + k);
+      EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0) << k << " jitter " << jitter;
+      ASSERT_EQ(a.markers.size(), b.markers.size());
+      for (std::size_t m = 0; m < a.markers.size(); ++m) EXPECT_EQ(a.markers[m].visibility, b.markers[m].visibility) << k;
+    }
+  }
+}
+
 // On an empty, untextured scene: mean = offset + 255 gain albedo (times the gradient),
 // standard deviation = sigma (plus 8-bit quantisation's 1/12).
 TEST(Renderer, NoiseStatisticsFollowTheModel) {
