@@ -39,9 +39,15 @@ SimNoise readNoise(const YamlView& root) {
             n.image_noise_sigma = v.get("image_noise_sigma", n.image_noise_sigma, 0.0, 50.0);
             n.image_blur_sigma = v.get("blur_sigma", n.image_blur_sigma, 0.0, 10.0);
           });
-  section("needle_slip", {"translation", "rotation"}, [&](const YamlView& v) {
+  section("needle_slip", {"translation", "rotation", "realised"}, [&](const YamlView& v) {
     n.slip_translation = v.get("translation", n.slip_translation, 0.0, 0.005);
     n.slip_rotation = v.get("rotation", n.slip_rotation, 0.0, 0.5);
+    if (v.has("realised")) {
+      const std::string when = v["realised"].asString();
+      if (when != "free" && when != "capture")
+        v["realised"].fail("expected 'free' or 'capture' (found '" + when + "')");
+      n.slip_at_capture = when == "capture";
+    }
   });
   section("fabric", {"slack"}, [&](const YamlView& v) {
     n.fabric_slack = v.get("slack", n.fabric_slack, 0.0, 0.005);

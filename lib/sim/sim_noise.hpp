@@ -16,7 +16,10 @@
 //    frame_drop_rate of them never arrives; images get Gaussian blur and noise.
 //  - slip_*: at each capture of the needle by a driver its pose in the jaw frame d changes
 //    by Trans(tx x_d) Rx(rx) Ry(ry) Rz(rz), tx uniform in +-slip_translation, each angle
-//    uniform in +-slip_rotation (vision/needle_model.hpp's NeedleOffset form).
+//    uniform in +-slip_rotation (vision/needle_model.hpp's NeedleOffset form). The needle
+//    settles into the jaws, moving by that slip, once they alone hold it (sim_world.hpp);
+//    slip_at_capture: at the capture itself, even while the other driver clamps it and it
+//    passes through the fabric (needle_slip.realised: capture; the default is free).
 //  - fabric_slack: standard deviation of the stitch size about its geometric value.
 //  - entanglement_rate: probability that the thread entangles in a stitch.
 //  - force_sigma / torque_sigma: white noise on each axis of the force sensor.
@@ -35,6 +38,7 @@ struct SimNoise {
   double image_blur_sigma = 0.7;                    // px
   double slip_translation = 0.001;                  // m, along the jaws
   double slip_rotation = 5.0 * M_PI / 180;          // rad, about each axis of d
+  bool slip_at_capture = false;
   double fabric_slack = 0.0003;                     // m, stitch-size standard deviation
   double entanglement_rate = 0.03;                  // per stitch
   double force_sigma = 0.02;                        // N per axis

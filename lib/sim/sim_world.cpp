@@ -12,6 +12,7 @@ namespace stentsew::sim {
 const char* toString(SimEvent::Kind kind) {
   switch (kind) {
     case SimEvent::Capture: return "capture";
+    case SimEvent::Settle: return "settle";
     case SimEvent::ClosedEmpty: return "closed empty";
     case SimEvent::Release: return "release";
     case SimEvent::HandoverMissedDropped: return "handover missed (needle dropped)";
@@ -155,6 +156,7 @@ void SimWorld::step() {
     ev.slot = r.slot;
     events_.push_back(ev);
   }
+  settleIfFree();
   for (const auto& o : observers_) o(*this);
 }
 
@@ -217,22 +219,55 @@ bool SimWorld::tryCapture(int i) {
   if (!c || std::abs(c->p_d.y()) > capture_tolerance_ || std::abs(c->p_d.z()) > jm.jaw_width / 2) return false;
   const vision::NeedleOffset slip =
       drawSlip(noise_.slip_translation, noise_.slip_rotation, rng_slip_);
-  T_d_n_[i] = vision::offsetPose(slip) * c->T_d_n_seated;
+  const int other = 1 - i;
   holds_[i] = true;
-  holder_ = i;
-  place_ = NeedlePlace::Held;
   SimEvent ev;
   ev.t = time();
   ev.kind = SimEvent::Capture;
   ev.driver = i;
   ev.slip = slip;
   events_.push_back(ev);
-  updateNeedlePose();
+  if (noise_.slip_at_capture || (!holds_[other] && !tracker_.inFabric())) {
+    T_d_n_[i] = vision::offsetPose(slip) * c->T_d_n_seated;
+    holder_ = i;
+    place_ = NeedlePlace::Held;
+    settle_pending_[i] = false;
+    updateNeedlePose();
+    return true;
+  }
+  // Held elsewhere too (the other driver, the fabric): the jaws grip the needle where it
+  // is, and it settles into them (seated, slipped) once they alone hold it.
+  T_d_n_[i] = T_dn;
+  pending_slip_[i] = slip;
+  settle_pending_[i] = true;
+  if (!holds_[other]) {
+    holder_ = i;
+    place_ = NeedlePlace::Held;
+  }
   return true;
+}
+
+void SimWorld::settleIfFree() {
+  if (holder_ < 0 || !settle_pending_[holder_] || holds_[1 - holder_] || tracker_.inFabric())
+    return;
+  const int i = holder_;
+  settle_pending_[i] = false;
+  const std::optional<vision::JawClosure> c =
+      vision::closeJaws(options_.needle, options_.jaws, T_d_n_[i]);
+  const geom::Pose seated = c ? c->T_d_n_seated : T_d_n_[i];
+  T_d_n_[i] = vision::offsetPose(pending_slip_[i]) * seated;
+  updateNeedlePose();
+  SimEvent ev;
+  ev.t = time();
+  ev.kind = SimEvent::Settle;
+  ev.driver = i;
+  ev.slip = pending_slip_[i];
+  events_.push_back(ev);
 }
 
 void SimWorld::release(int i) {
   holds_[i] = false;
+  settle_pending_[i] = false;
   SimEvent ev;
   ev.t = time();
   ev.driver = i;
@@ -268,6 +303,7 @@ void SimWorld::updateNeedlePose() {
 
 void SimWorld::placeNeedleFree(const geom::Pose& T_w_n) {
   holds_ = {false, false};
+  settle_pending_ = {false, false};
   holder_ = -1;
   place_ = NeedlePlace::Free;
   T_w_n_ = T_w_n;
@@ -275,6 +311,7 @@ void SimWorld::placeNeedleFree(const geom::Pose& T_w_n) {
 
 void SimWorld::placeNeedleOnMandrel(const geom::Pose& T_m_n) {
   holds_ = {false, false};
+  settle_pending_ = {false, false};
   holder_ = -1;
   place_ = NeedlePlace::InFabric;
   T_m_n_pinned_ = T_m_n;

@@ -14,13 +14,20 @@
 //     wire lies between its jaws: the arc's point nearest to the jaws' axis x_d (within
 //     their length, JawModel) lies within half the jaw width along z_d and within
 //     capture_tolerance of the jaws' mid plane along y_d (default: half the maximum
-//     opening). The jaws then centre that point of the wire
-//     (translation along y_d) and lay it across the jaw faces (its tangent perpendicular to
-//     y_d), and the grip slips by the noise model's random NeedleOffset. Otherwise the jaw
-//     closes on nothing. The needle moves with its newest grip; opening the jaw that
-//     holds it hands it to the other driver if that one holds it too, else the handover is
-//     missed: the needle stays in the fabric when part of it is below the fabric (moving
-//     with the mandrel), otherwise it falls to the table (z_w = 0);
+//     opening). Otherwise the jaw closes on nothing. A needle that nothing else holds (not
+//     the other driver, no part of it below the fabric) then settles into the jaws: they
+//     centre that point of the wire (translation along y_d), lay it across the jaw faces
+//     (its tangent perpendicular to y_d), and the grip slips by the noise model's random
+//     NeedleOffset. A needle held elsewhere too stays where it is, gripped as it lies, and
+//     settles (seated and slipped, event Settle) at the first step at which these jaws
+//     alone hold it: closing jaws cannot drag a needle that the other driver clamps, or
+//     that passes through the fabric into a slot of the rigid mandrel, across the slot.
+//     With SimNoise::slip_at_capture the needle settles at the capture whatever holds it
+//     (the harsher model). While both drivers hold the needle it moves with the one that
+//     held it first; opening the jaw that holds it hands it to the other driver if that
+//     one holds it too, else the handover is missed: the needle stays in the fabric when
+//     part of it is below the fabric (moving with the mandrel), otherwise it falls to the
+//     table (z_w = 0);
 //  3. the stitch tracker (stitch_model.hpp) follows the needle through the fabric; at each
 //     entry the fabric's slack is drawn (N(0, fabric_slack)), at each pass-through whether
 //     the thread entangles (probability entanglement_rate, its own random stream);
@@ -90,13 +97,13 @@ struct SimFaults {
 };
 
 struct SimEvent {
-  enum Kind { Capture, ClosedEmpty, Release, HandoverMissedDropped, HandoverMissedInFabric,
+  enum Kind { Capture, Settle, ClosedEmpty, Release, HandoverMissedDropped, HandoverMissedInFabric,
               Entry, Exit, Through, Tight };
   double t = 0;
   Kind kind = Capture;
   int driver = -1;  // 0 = A, 1 = B (needle events)
   int slot = -1;    // stitch events
-  vision::NeedleOffset slip;  // Capture: the random slip applied
+  vision::NeedleOffset slip;  // Capture: the slip drawn; Settle: the slip applied
 };
 const char* toString(SimEvent::Kind kind);
 
@@ -172,6 +179,7 @@ class SimWorld {
   void stepJaw(int i, double dt);
   bool tryCapture(int i);
   void release(int i);
+  void settleIfFree();
   void updateNeedlePose();
 
   cell::CellConfig cell_;
@@ -188,6 +196,8 @@ class SimWorld {
   int holder_ = 0;
   std::array<bool, 2> holds_{true, false};
   std::array<geom::Pose, 2> T_d_n_;
+  std::array<bool, 2> settle_pending_{false, false};  // captured, not yet seated
+  std::array<vision::NeedleOffset, 2> pending_slip_;
   geom::Pose T_m_n_pinned_ = geom::Pose::Identity();
   geom::Pose T_w_n_ = geom::Pose::Identity();
   FabricModel fabric_;

@@ -21,6 +21,8 @@ camera:                # 640 x 480 stereo at 20 fps (rate from the cell file)
 needle_slip:           # at each capture of the needle by a driver (uniform in +-)
   translation: 0.001   # m along the jaws
   rotation: 0.0872665  # rad (5 deg) about each axis of the jaw frame
+  realised: free       # the needle moves by it once the new jaws alone hold it (not the
+                       # other driver, not the fabric); capture: at the capture itself
 
 fabric:
   slack: 0.0003        # m, standard deviation of the stitch size (Dacron over the slot)

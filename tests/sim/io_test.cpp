@@ -22,6 +22,7 @@ TEST(SimNoiseIo, ShippedDefaultIsThePapersHardware) {
   EXPECT_DOUBLE_EQ(n.image_blur_sigma, 0.7);
   EXPECT_DOUBLE_EQ(n.slip_translation, 0.001);
   EXPECT_NEAR(n.slip_rotation, 5 * M_PI / 180, 1e-7);
+  EXPECT_FALSE(n.slip_at_capture);
   EXPECT_DOUBLE_EQ(n.fabric_slack, 0.0003);
   EXPECT_DOUBLE_EQ(n.entanglement_rate, 0.03);
   // The struct's defaults are the same model.
@@ -37,7 +38,7 @@ TEST(SimNoiseIo, EveryKeyIsReadAndMissingKeysKeepDefaults) {
       "registration: {position: 0.001, rotation: 0.01}\n"
       "arm: {repeatability: 0.0002, correlation_time: 2}\n"
       "camera: {latency: 0.1, frame_drop_rate: 0.05, image_noise_sigma: 4, blur_sigma: 1.5}\n"
-      "needle_slip: {translation: 0.0005, rotation: 0.02}\n"
+      "needle_slip: {translation: 0.0005, rotation: 0.02, realised: capture}\n"
       "fabric: {slack: 0.0001}\n"
       "thread: {entanglement_rate: 0.1}\n"
       "force_sensor: {force_sigma: 0.1, torque_sigma: 0.01}\n");
@@ -51,6 +52,7 @@ TEST(SimNoiseIo, EveryKeyIsReadAndMissingKeysKeepDefaults) {
   EXPECT_EQ(n.image_blur_sigma, 1.5);
   EXPECT_EQ(n.slip_translation, 0.0005);
   EXPECT_EQ(n.slip_rotation, 0.02);
+  EXPECT_TRUE(n.slip_at_capture);
   EXPECT_EQ(n.fabric_slack, 0.0001);
   EXPECT_EQ(n.entanglement_rate, 0.1);
   EXPECT_EQ(n.force_sigma, 0.1);
@@ -80,6 +82,7 @@ TEST(SimNoiseIo, BadInputIsOneClearError) {
   expectError("stentsew: sim-noise/1\nthread: {entanglement_rate: 1.5}\n", "thread.entanglement_rate");
   expectError("stentsew: sim-noise/1\ncamera: {latency: fast}\n", "camera.latency");
   expectError("stentsew: sim-noise/1\ncamera: 3\n", "camera");
+  expectError("stentsew: sim-noise/1\nneedle_slip: {realised: later}\n", "needle_slip.realised");
   expectError("stentsew: sim-noise/1\ncamera: {latency: [0.1\n", "line");    // YAML syntax
   EXPECT_THROW(readSimNoise("/nonexistent/noise.yaml"), InputError);
 }

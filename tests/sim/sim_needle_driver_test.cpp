@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "cell/io.hpp"
@@ -23,6 +24,83 @@ class NeedleTest : public ::testing::Test {
 
   void waitJaws(SimCell& sim) {
     sim.drivers.clock->sleepUntil(sim.drivers.clock->now() + sim.world->options().jaw_time + 0.02);
+  }
+
+  // Driver B's grip near the tip of the needle A holds at home (sewing arms 0.62 m from the
+  // centre, so that B reaches it), and the options placing B there by IK.
+  vision::NeedleModel gripAtB() const {
+    vision::NeedleModel atB = needle;
+    atB.grip_angle = 2.6;
+    return atB;
+  }
+  geom::Pose handoverNeedlePose() {
+    cell.arms[0].T_w_base.translation().y() = -0.62;
+    cell.arms[1].T_w_base.translation().y() = 0.62;
+    SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 4);
+    return probe.world->T_w_n();
+  }
+  SimOptions handoverOptions() {
+    const geom::Pose T_w_dB = handoverNeedlePose() * gripAtB().T_d_n_nominal().inverse();
+    const geom::Pose target = cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse();
+    robot::IkOptions ik_options;
+    ik_options.max_starts = 32;
+    const robot::IkResult ik = robot::solveIk(cell.arms[1].model, target, cell.arms[1].q_home, ik_options);
+    EXPECT_TRUE(ik.ok()) << ik.message;
+    SimOptions o;
+    o.q_initial[1] = ik.q;
+    return o;
+  }
+
+  // Robot C placed by IK so that driver A's needle (at home) passes through the fabric of
+  // a slot: C's joints, the needle in w and in the mandrel frame.
+  struct InFabric {
+    Eigen::VectorXd q_C;
+    geom::Pose T_w_n, T_m_n;
+    Eigen::Vector3d normal_m;  // the slot's outward normal
+  };
+  InFabric needleInFabric() {
+    SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 5);
+    InFabric f;
+    f.T_w_n = probe.world->T_w_n();
+    const double h = std::sqrt(needle.radius * needle.radius - 4e-6);
+    // The first slot, and turn of the mandrel about its normal, that C can reach.
+    robot::IkResult ik;
+    for (int slot = 0; slot < 10 && !ik.ok(); ++slot)
+      for (int turn = 0; turn < 8 && !ik.ok(); ++turn) {
+        const geom::Pose& T_m_s = probe.world->fabric().slots()[slot].T_m_s;
+        f.T_m_n = T_m_s * test::T_s_n_sweep(0, 0, h, 0.0, needle.arc);
+        f.normal_m = T_m_s.linear().col(2);
+        const geom::Pose T_w_m = f.T_w_n * f.T_m_n.inverse();
+        // The needle stays fixed: the mandrel turns about the slot normal through the
+        // needle's centre (the tip stays below the fabric).
+        const Eigen::Vector3d c_w = f.T_w_n.translation();
+        geom::Pose about = geom::Pose::Identity();
+        const Eigen::Vector3d axis = (T_w_m.linear() * T_m_s.linear().col(2)).normalized();
+        about.linear() = Eigen::AngleAxisd(turn * M_PI / 4, axis).toRotationMatrix();
+        about.translation() = c_w - about.linear() * c_w;
+        const geom::Pose T_w_m_turned = about * T_w_m;
+        f.T_m_n = T_w_m_turned.inverse() * f.T_w_n;
+        const geom::Pose T_w_ee = T_w_m_turned * cell.T_ee_m.inverse();
+        robot::IkOptions ik_options;
+        ik_options.max_starts = 16;
+        ik = robot::solveIk(cell.armC().model, cell.armC().T_w_base.inverse() * T_w_ee,
+                            cell.armC().q_home, ik_options);
+      }
+    EXPECT_TRUE(ik.ok()) << ik.message;
+    f.q_C = ik.q;
+    return f;
+  }
+  static bool hasEvent(const SimWorld& w, SimEvent::Kind kind) {
+    for (const auto& e : w.events())
+      if (e.kind == kind) return true;
+    return false;
+  }
+  static SimNoise slipOnly(bool at_capture) {
+    SimNoise n = SimNoise::none();
+    n.slip_translation = 0.001;
+    n.slip_rotation = 5 * M_PI / 180;
+    n.slip_at_capture = at_capture;
+    return n;
   }
 };
 
@@ -152,27 +230,12 @@ TEST_F(NeedleTest, ReleaseByTheOnlyHolderDropsTheNeedle) {
 }
 
 // A handover A -> B: A at home holds the needle, B is placed by IK so that its jaws
-// (parallel to A's) cross the wire near the tip; the needle follows the newest grip and
-// opening A leaves it with B, which carries it away.
+// (parallel to A's) cross the wire near the tip; the needle stays with A while both hold
+// it, and opening A leaves it with B, which carries it away.
 TEST_F(NeedleTest, HandoverPassesTheNeedle) {
-  // The sewing arms 0.62 m from the centre (the default is 0.75 m), so that B reaches the
-  // needle A holds in its home posture.
-  cell.arms[0].T_w_base.translation().y() = -0.62;
-  cell.arms[1].T_w_base.translation().y() = 0.62;
-  SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 4);
-  const geom::Pose T_w_n = probe.world->T_w_n();
-  vision::NeedleModel atB = needle;
-  atB.grip_angle = 2.6;
-  const geom::Pose T_dB_n = atB.T_d_n_nominal();
-  const geom::Pose T_w_dB = T_w_n * T_dB_n.inverse();
-  SimOptions o;
-  const geom::Pose target = cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse();
-  robot::IkOptions ik_options;
-  ik_options.max_starts = 32;
-  const robot::IkResult ik = robot::solveIk(cell.arms[1].model, target, cell.arms[1].q_home, ik_options);
-  ASSERT_TRUE(ik.ok()) << ik.message;
-  o.q_initial[1] = ik.q;
-  SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 4, o);
+  const geom::Pose T_w_n = handoverNeedlePose();
+  const geom::Pose T_dB_n = gripAtB().T_d_n_nominal();
+  SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 4, handoverOptions());
   SimWorld& w = *sim.world;
   ASSERT_TRUE(w.holds(0));
   EXPECT_TRUE(w.T_w_n().isApprox(T_w_n, 1e-9));
@@ -180,7 +243,7 @@ TEST_F(NeedleTest, HandoverPassesTheNeedle) {
   waitJaws(sim);
   ASSERT_TRUE(w.holds(1));
   EXPECT_TRUE(w.holds(0));
-  EXPECT_EQ(w.needleHolder(), 1);
+  EXPECT_EQ(w.needleHolder(), 0);
   const auto gripError = [&] { return geom::poseError(w.T_d_n(1), T_dB_n); };
   EXPECT_LT(gripError().translation, 1e-5);  // B was placed by IK to 1e-6 m, 1e-5 rad
   EXPECT_LT(gripError().rotation, 1e-4);
@@ -210,35 +273,11 @@ TEST_F(NeedleTest, HandoverPassesTheNeedle) {
 // the mandrel: robot C placed by IK so that driver A's needle (at home) has its tip below
 // the fabric of slot 0.
 TEST_F(NeedleTest, ReleaseInTheFabricLeavesTheNeedleThere) {
-  SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 5);
-  const geom::Pose T_w_n = probe.world->T_w_n();
-  const double h = std::sqrt(needle.radius * needle.radius - 4e-6);
-  // The first slot, and turn of the mandrel about its normal, that C can reach.
-  robot::IkResult ik;
-  geom::Pose T_m_n;
-  for (int slot = 0; slot < 10 && !ik.ok(); ++slot)
-    for (int turn = 0; turn < 8 && !ik.ok(); ++turn) {
-      const geom::Pose& T_m_s = probe.world->fabric().slots()[slot].T_m_s;
-      T_m_n = T_m_s * test::T_s_n_sweep(0, 0, h, 0.0, needle.arc);
-      const geom::Pose T_w_m = T_w_n * T_m_n.inverse();
-      // The needle stays fixed: the mandrel turns about the slot normal through the needle's
-      // centre (the tip stays below the fabric).
-      const Eigen::Vector3d c_w = T_w_n.translation();
-      geom::Pose about = geom::Pose::Identity();
-      const Eigen::Vector3d axis = (T_w_m.linear() * T_m_s.linear().col(2)).normalized();
-      about.linear() = Eigen::AngleAxisd(turn * M_PI / 4, axis).toRotationMatrix();
-      about.translation() = c_w - about.linear() * c_w;
-      const geom::Pose T_w_m_turned = about * T_w_m;
-      T_m_n = T_w_m_turned.inverse() * T_w_n;
-      const geom::Pose T_w_ee = T_w_m_turned * cell.T_ee_m.inverse();
-      robot::IkOptions ik_options;
-      ik_options.max_starts = 16;
-      ik = robot::solveIk(cell.armC().model, cell.armC().T_w_base.inverse() * T_w_ee,
-                          cell.armC().q_home, ik_options);
-    }
-  ASSERT_TRUE(ik.ok()) << ik.message;
+  const InFabric f = needleInFabric();
+  const geom::Pose T_w_n = f.T_w_n;
+  const geom::Pose T_m_n = f.T_m_n;
   SimOptions o;
-  o.q_initial[2] = ik.q;
+  o.q_initial[2] = f.q_C;
   SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 5, o);
   SimWorld& w = *sim.world;
   sim.drivers.clock->sleepUntil(0.01);
@@ -253,12 +292,102 @@ TEST_F(NeedleTest, ReleaseInTheFabricLeavesTheNeedleThere) {
   EXPECT_TRUE(in_fabric_event);
   EXPECT_TRUE(w.scoreAttempt(t0, w.time()).handover_missed);
   // It moves with the mandrel: turn C's last joint.
-  Eigen::VectorXd q = ik.q;
+  Eigen::VectorXd q = f.q_C;
   q[6] += 0.2;
   ASSERT_TRUE(sim.drivers.arm('C').commandJoints(q, 0.5).ok());
   sim.drivers.clock->sleepUntil(w.time() + 1.5);
   EXPECT_LT(geom::poseError(w.T_w_m().inverse() * w.T_w_n(), T_m_n).translation, 1e-9);
   EXPECT_GT((w.T_w_n().translation() - T_w_n.translation()).norm(), 1e-3);
+}
+
+// The slip of a handover in the air: B's jaws close on the needle A clamps, which stays
+// where it is until A lets go; then it settles into B's jaws by the slip drawn at the
+// capture. With slip_at_capture it moves at the capture.
+TEST_F(NeedleTest, TheNeedleSettlesIntoTheNewJawsWhenTheyAloneHoldIt) {
+  for (bool at_capture : {false, true}) {
+    const geom::Pose T_w_n = handoverNeedlePose();
+    const vision::NeedleModel atB = gripAtB();
+    SimCell sim = makeSimCell(cell, slipOnly(at_capture), truth, 21, handoverOptions());
+    SimWorld& w = *sim.world;
+    sim.drivers.needleDriver('B').close();
+    waitJaws(sim);
+    ASSERT_TRUE(w.holds(0) && w.holds(1));
+    const auto capture = std::find_if(w.events().begin(), w.events().end(),
+                                      [](const SimEvent& e) { return e.kind == SimEvent::Capture; });
+    ASSERT_NE(capture, w.events().end());
+    const vision::NeedleOffset slip = capture->slip;
+    ASSERT_GT(std::abs(slip.tx), 1e-4);  // this seed's slip is large enough to see
+    const auto expectSlipped = [&] {
+      const vision::NeedleOffset o = vision::needleOffset(atB, w.T_d_n(1));
+      EXPECT_NEAR(o.tx, slip.tx, 2e-5) << at_capture;
+      EXPECT_NEAR(o.rx, slip.rx, 2e-4) << at_capture;
+      EXPECT_NEAR(o.ry, slip.ry, 2e-4) << at_capture;
+      EXPECT_NEAR(o.rz, slip.rz, 2e-4) << at_capture;
+    };
+    if (at_capture) {
+      expectSlipped();
+      EXPECT_EQ(w.needleHolder(), 1);
+    } else {
+      EXPECT_LT((w.T_w_n().translation() - T_w_n.translation()).norm(), 1e-12);
+      EXPECT_EQ(w.needleHolder(), 0);
+      EXPECT_FALSE(hasEvent(w, SimEvent::Settle));
+    }
+    sim.drivers.needleDriver('A').open();
+    waitJaws(sim);
+    ASSERT_EQ(w.needleHolder(), 1);
+    EXPECT_EQ(hasEvent(w, SimEvent::Settle), !at_capture);
+    expectSlipped();
+  }
+}
+
+// A needle through the fabric is held by it: A, closing again on the needle it had let go
+// in the fabric, grips it as it lies, and it settles into A's jaws only once the mandrel
+// has moved away and no part of it is below the fabric.
+TEST_F(NeedleTest, TheFabricHoldsTheNeedleUntilItIsOut) {
+  for (bool at_capture : {false, true}) {
+    const InFabric f = needleInFabric();
+    SimOptions o;
+    o.q_initial[2] = f.q_C;
+    SimCell sim = makeSimCell(cell, slipOnly(at_capture), truth, 22, o);
+    SimWorld& w = *sim.world;
+    sim.drivers.clock->sleepUntil(0.01);
+    ASSERT_TRUE(w.stitches().inFabric());
+    sim.drivers.needleDriver('A').open();
+    waitJaws(sim);
+    ASSERT_EQ(w.needlePlace(), NeedlePlace::InFabric);
+    const geom::Pose T_w_n_left = w.T_w_n();
+    sim.drivers.needleDriver('A').close();
+    waitJaws(sim);
+    ASSERT_TRUE(w.holds(0));
+    const vision::NeedleOffset slip = w.events().back().slip;
+    ASSERT_EQ(w.events().back().kind, SimEvent::Capture);
+    const double moved = (w.T_w_n().translation() - T_w_n_left.translation()).norm();
+    if (at_capture)
+      EXPECT_GT(moved, 1e-5);
+    else
+      EXPECT_LT(moved, 1e-12);
+    // The mandrel backs away 2 cm along the slot's normal: the needle comes out.
+    cell::ArmState st;
+    ASSERT_TRUE(sim.drivers.arm('C').state(st).ok());
+    const Eigen::Vector3d normal_w = w.T_w_m().linear() * f.normal_m;
+    const Eigen::Vector3d normal_r = cell.armC().T_w_base.linear().transpose() * normal_w;
+    geom::Pose away = st.T_r_ee;
+    away.translation() -= 0.02 * normal_r.normalized();
+    bool settled_in_fabric = false;
+    w.addObserver([&](const SimWorld& world) {
+      if (world.stitches().inFabric() && !world.events().empty() &&
+          world.events().back().kind == SimEvent::Settle)
+        settled_in_fabric = true;
+    });
+    ASSERT_TRUE(sim.drivers.arm('C').commandPose(away, 1.0).ok());
+    sim.drivers.clock->sleepUntil(w.time() + 1.5);
+    ASSERT_FALSE(w.stitches().inFabric());
+    EXPECT_FALSE(settled_in_fabric);
+    EXPECT_EQ(hasEvent(w, SimEvent::Settle), !at_capture);
+    const vision::NeedleOffset now = vision::needleOffset(needle, w.T_d_n(0));
+    EXPECT_NEAR(now.tx, slip.tx, 2e-5) << at_capture;
+    EXPECT_NEAR(now.rz, slip.rz, 2e-4) << at_capture;
+  }
 }
 
 }  // namespace
