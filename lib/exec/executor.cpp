@@ -8,6 +8,7 @@
 #include "exec/arm_history.hpp"
 #include "exec/hand_eye_correction.hpp"
 #include "exec/needle_grip.hpp"
+#include "exec/settle_verdict.hpp"
 #include "robot/ik.hpp"
 #include "robot/kinematics.hpp"
 
@@ -364,14 +365,20 @@ struct Executor::Impl {
         }
       }
       if (now() >= t_end) {
-        // At a primitive's end (the needle possibly in the fabric) a small miss is carried on
-        // with rather than aborting there.
-        if (soft_factor > 0 && e.translation <= soft_factor * tol_p && e.rotation <= soft_factor * tol_r)
-          return e.translation;
         // Where the arm's own kinematics (with the correction) put the tool: tells a servo that
         // cannot reach (commanded vs measured joints) from a seen pose that disagrees.
         const geom::PoseError ek = geom::poseError(
             corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]), T_c_tool);
+        SettleState st;
+        st.seen = e;
+        st.kinematic = ek;
+        st.correction_samples = corr[arm].samples();
+        st.rejected_in_a_row = corr[arm].rejectedInARow();
+        st.timed_out = true;
+        const SettleVerdict v = settleVerdict(
+            st, {tol_p, tol_r, soft_factor, opt.correction_gate.min_samples, opt.settle_frames});
+        if (v == SettleVerdict::CarriedOn) return e.translation;
+        if (v == SettleVerdict::ByKinematics) return ek.translation;
         throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target, "
                                                  "{:.3f} mm by its joints (tolerance {:.3f} mm, {:.2f} deg)",
                                                  nameOf(arm), 1e3 * e.translation, e.rotation * kDeg,

@@ -240,10 +240,8 @@ bool SimWorld::tryCapture(int i) {
   T_d_n_[i] = T_dn;
   pending_slip_[i] = slip;
   settle_pending_[i] = true;
-  if (!holds_[other]) {
-    holder_ = i;
-    place_ = NeedlePlace::Held;
-  }
+  holder_ = i;
+  place_ = NeedlePlace::Held;
   return true;
 }
 

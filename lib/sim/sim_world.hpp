@@ -23,9 +23,9 @@
 //     alone hold it: closing jaws cannot drag a needle that the other driver clamps, or
 //     that passes through the fabric into a slot of the rigid mandrel, across the slot.
 //     With SimNoise::slip_at_capture the needle settles at the capture whatever holds it
-//     (the harsher model). While both drivers hold the needle it moves with the one that
-//     held it first; opening the jaw that holds it hands it to the other driver if that
-//     one holds it too, else the handover is missed: the needle stays in the fabric when
+//     (the harsher model). The needle moves with its newest grip; opening the jaw that
+//     holds it hands it to the other driver if that one holds it too, else the handover
+//     is missed: the needle stays in the fabric when
 //     part of it is below the fabric (moving with the mandrel), otherwise it falls to the
 //     table (z_w = 0);
 //  3. the stitch tracker (stitch_model.hpp) follows the needle through the fabric; at each

@@ -230,8 +230,8 @@ TEST_F(NeedleTest, ReleaseByTheOnlyHolderDropsTheNeedle) {
 }
 
 // A handover A -> B: A at home holds the needle, B is placed by IK so that its jaws
-// (parallel to A's) cross the wire near the tip; the needle stays with A while both hold
-// it, and opening A leaves it with B, which carries it away.
+// (parallel to A's) cross the wire near the tip; the needle follows the newest grip and
+// opening A leaves it with B, which carries it away.
 TEST_F(NeedleTest, HandoverPassesTheNeedle) {
   const geom::Pose T_w_n = handoverNeedlePose();
   const geom::Pose T_dB_n = gripAtB().T_d_n_nominal();
@@ -243,7 +243,7 @@ TEST_F(NeedleTest, HandoverPassesTheNeedle) {
   waitJaws(sim);
   ASSERT_TRUE(w.holds(1));
   EXPECT_TRUE(w.holds(0));
-  EXPECT_EQ(w.needleHolder(), 0);
+  EXPECT_EQ(w.needleHolder(), 1);
   const auto gripError = [&] { return geom::poseError(w.T_d_n(1), T_dB_n); };
   EXPECT_LT(gripError().translation, 1e-5);  // B was placed by IK to 1e-6 m, 1e-5 rad
   EXPECT_LT(gripError().rotation, 1e-4);
@@ -301,8 +301,8 @@ TEST_F(NeedleTest, ReleaseInTheFabricLeavesTheNeedleThere) {
 }
 
 // The slip of a handover in the air: B's jaws close on the needle A clamps, which stays
-// where it is until A lets go; then it settles into B's jaws by the slip drawn at the
-// capture. With slip_at_capture it moves at the capture.
+// where it is (now moving with B) until A lets go; then it settles into B's jaws by the
+// slip drawn at the capture. With slip_at_capture it moves at the capture.
 TEST_F(NeedleTest, TheNeedleSettlesIntoTheNewJawsWhenTheyAloneHoldIt) {
   for (bool at_capture : {false, true}) {
     const geom::Pose T_w_n = handoverNeedlePose();
@@ -324,12 +324,11 @@ TEST_F(NeedleTest, TheNeedleSettlesIntoTheNewJawsWhenTheyAloneHoldIt) {
       EXPECT_NEAR(o.ry, slip.ry, 2e-4) << at_capture;
       EXPECT_NEAR(o.rz, slip.rz, 2e-4) << at_capture;
     };
+    EXPECT_EQ(w.needleHolder(), 1);
     if (at_capture) {
       expectSlipped();
-      EXPECT_EQ(w.needleHolder(), 1);
     } else {
       EXPECT_LT((w.T_w_n().translation() - T_w_n.translation()).norm(), 1e-12);
-      EXPECT_EQ(w.needleHolder(), 0);
       EXPECT_FALSE(hasEvent(w, SimEvent::Settle));
     }
     sim.drivers.needleDriver('A').open();

@@ -1,0 +1,74 @@
+// The settle's verdict: converged on the views; carried on with a small miss; passed by
+// the kinematics only when E is established and its gate left the last views out; not
+// converged otherwise (a servo that cannot reach, views that E accepts and that disagree).
+#include "exec/settle_verdict.hpp"
+
+#include <gtest/gtest.h>
+
+namespace stentsew::exec {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+SettleTolerance tolerance() { return {0.0002, 0.5 * kDeg, 5.0, 10, 5}; }
+
+// A settle that timed out: the views 1.4 mm off (as at a hand-over where the other driver
+// hides part of A's adaptor), the arm at its target by its joints, E established, the last
+// eight views rejected.
+SettleState outlierViews() {
+  SettleState s;
+  s.seen = {0.0014, 0.6 * kDeg};
+  s.kinematic = {0.00001, 0.01 * kDeg};
+  s.correction_samples = 400;
+  s.rejected_in_a_row = 8;
+  s.timed_out = true;
+  return s;
+}
+
+TEST(SettleVerdict, ViewsWithinToleranceConvergeAtOnce) {
+  SettleState s;
+  s.seen = {0.00019, 0.4 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::Converged);
+  s.seen = {0.00021, 0.4 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::Waiting);
+  s.seen = {0.0001, 0.6 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::Waiting);
+}
+
+TEST(SettleVerdict, ASmallMissIsCarriedOnWithOnlyWhenAllowed) {
+  SettleState s;
+  s.seen = {0.0009, 2.0 * kDeg};
+  s.timed_out = true;
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::CarriedOn);
+  SettleTolerance strict = tolerance();
+  strict.soft_factor = 0;
+  EXPECT_EQ(settleVerdict(s, strict), SettleVerdict::NotConverged);
+  s.seen = {0.0011, 2.0 * kDeg};  // beyond 5 x 0.2 mm
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+}
+
+TEST(SettleVerdict, ViewsThatTheCorrectionRejectsDeferToTheKinematics) {
+  EXPECT_EQ(settleVerdict(outlierViews(), tolerance()), SettleVerdict::ByKinematics);
+  // Not before the time is up.
+  SettleState s = outlierViews();
+  s.timed_out = false;
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::Waiting);
+}
+
+TEST(SettleVerdict, EveryConditionOfTheKinematicPassIsNeeded) {
+  SettleState s = outlierViews();
+  s.rejected_in_a_row = 4;  // the views of the last frames were not all left out
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  s = outlierViews();
+  s.correction_samples = 9;  // E not established
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  s = outlierViews();
+  s.kinematic = {0.0005, 0.01 * kDeg};  // the servo cannot reach (joints short of the target)
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  s = outlierViews();
+  s.kinematic = {0.00001, 0.8 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+}
+
+}  // namespace
+}  // namespace stentsew::exec
