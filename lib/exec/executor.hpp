@@ -75,7 +75,7 @@ struct ExecOptions {
   double linear_turn_rate = 0.8;    // rad/s
   double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
-  int needle_frames = 3;            // frames whose detections are combined (median)
+  int needle_frames = 8;            // frames whose detections are combined (median)
   // Half-widths of the needle search about an expected grip: a grasp's prediction is off by
   // the hand-over's slip and the error of what the grasp was aimed at (in the simulated cell
   // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.

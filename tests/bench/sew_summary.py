@@ -37,11 +37,13 @@ if punct:
 
 causes = ["needle handling", "stitch-stent missing", "needle-stent touching", "needle-thread entangling"]
 print("## Sewing designs A-D (seed 7, one attempt per stitch)\n")
-print("| mode | design | attempts | success | rate | size mean (mm) | size var (mm^2) | "
+# success: the simulator's score of the stitch; of these, "cycle done": the executor also
+# finished the cycle (hand-back and tension) without an execution failure.
+print("| mode | design | attempts | success | rate | cycle done | size mean (mm) | size sd (mm) | size var (mm^2) | "
       + " | ".join(causes) + " | other | restarts |")
-print("|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 2))
+print("|---|---|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 2))
 for mode in modes:
-    tot = {"n": 0, "s": 0, "sizes": [], "c": {c: 0 for c in causes}, "other": 0}
+    tot = {"n": 0, "s": 0, "done": 0, "sizes": [], "c": {c: 0 for c in causes}, "other": 0}
     for d in "ABCD":
         p = os.path.join(out, f"{mode}-{d}", "report.yaml")
         if not os.path.exists(p):
@@ -50,6 +52,7 @@ for mode in modes:
         at = r["attempts"]
         n = len(at)
         s = sum(1 for a in at if a.get("success"))
+        done = sum(1 for a in at if a.get("success") and a.get("completed"))
         sizes = [a["stitch_size"] * 1e3 for a in at if a.get("success")]
         fail = {c: sum(1 for a in at if not a.get("success") and a.get("cause") == c) for c in causes}
         other = n - s - sum(fail.values())
@@ -57,10 +60,11 @@ for mode in modes:
         var = (sum((x - mean) ** 2 for x in sizes) / (len(sizes) - 1)) if len(sizes) > 1 else float("nan")
         rs = os.path.join(out, f"{mode}-{d}", "restarts")
         restarts = open(rs).read().strip() if os.path.exists(rs) else "?"
-        print(f"| {mode} | {d} | {n} | {s} | {100 * s / max(n, 1):.0f} % | {mean:.2f} | {var:.3f} | "
+        print(f"| {mode} | {d} | {n} | {s} | {100 * s / max(n, 1):.0f} % | {done} | {mean:.2f} | {var ** 0.5:.2f} | {var:.3f} | "
               + " | ".join(str(fail[c]) for c in causes) + f" | {other} | {restarts} |")
         tot["n"] += n
         tot["s"] += s
+        tot["done"] += done
         tot["sizes"] += sizes
         tot["other"] += other
         for c in causes:
@@ -69,6 +73,6 @@ for mode in modes:
         sz = tot["sizes"]
         mean = sum(sz) / len(sz) if sz else float("nan")
         var = (sum((x - mean) ** 2 for x in sz) / (len(sz) - 1)) if len(sz) > 1 else float("nan")
-        print(f"| **{mode}** | all | {tot['n']} | {tot['s']} | **{100 * tot['s'] / tot['n']:.0f} %** | {mean:.2f} | "
-              f"{var:.3f} | " + " | ".join(str(tot["c"][c]) for c in causes) + f" | {tot['other']} | |")
+        print(f"| **{mode}** | all | {tot['n']} | {tot['s']} | **{100 * tot['s'] / tot['n']:.0f} %** | {tot['done']} | "
+              f"{mean:.2f} | {var ** 0.5:.2f} | {var:.3f} | " + " | ".join(str(tot["c"][c]) for c in causes) + f" | {tot['other']} | |")
 print("\nPaper: 79 % overall, stitch size 3.60 mm mean (4.10 mm demonstrated), variance 0.89 mm.")
