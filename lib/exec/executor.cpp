@@ -677,7 +677,7 @@ struct Executor::Impl {
     if (!use_vision) return T_c_si = T_c_sew();
     const geom::Pose T_c_m_target = st.T_c_m;
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
-           ExecFailure::DeliveryNotConverged);
+           ExecFailure::DeliveryNotConverged, opt.delivery_soft_factor);
     const geom::Pose T_c_m = seenOrFail(kC);
     slot_T_m_s = st.T_m_s;
     slot_T_c_m = T_c_m;

@@ -74,6 +74,11 @@ struct ExecOptions {
   double linear_speed = 0.04;       // m/s along them
   double linear_turn_rate = 0.8;    // rad/s
   double loose_factor = 5.0;        // moves away from a grasp settle to this x the servo tolerance
+  // A delivery seen within this x its tolerance when the settle time is up is carried on
+  // with: the stitch is sewn in the slot as measured then, not as planned (C's adaptor seen
+  // 0.5-0.9 mm / deg off at some of C's postures, by its joints 0.01 mm, failed ~1 in 25
+  // deliveries).
+  double delivery_soft_factor = 2.0;
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
   int needle_frames = 8;            // frames whose detections are combined (median)
   // Half-widths of the needle search about an expected grip: a grasp's prediction is off by
