@@ -80,7 +80,10 @@ struct ExecOptions {
   // deliveries).
   double delivery_soft_factor = 2.0;
   double vision_warmup = 0.5;       // s of frames before the first servoed motion
-  int needle_frames = 8;            // frames whose detections are combined (median)
+  // Frames whose detections are combined (median). The grip before P1 sets the needle's
+  // height at the wire (the stitch size changes by ~4 mm per mm of it); design A, seed 7:
+  // 3 frames 14 / 18 sewn, stitch 4.01 +- 0.53 mm; 8 frames 16 / 18, 3.90 +- 0.48 mm.
+  int needle_frames = 8;
   // Half-widths of the needle search about an expected grip: a grasp's prediction is off by
   // the hand-over's slip and the error of what the grasp was aimed at (in the simulated cell
   // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.
