@@ -361,7 +361,9 @@ struct Executor::Impl {
         if (static_cast<int>(ep.size()) > opt.settle_frames) ep.erase(ep.begin()), er.erase(er.begin());
         if (static_cast<int>(ep.size()) == opt.settle_frames) {
           e = {median(ep), median(er)};
-          if (e.translation <= tol_p && e.rotation <= tol_r) return e.translation;
+          SettleState st;
+          st.seen = e;
+          if (settleVerdict(st, {tol_p, tol_r}) == SettleVerdict::Converged) return e.translation;
         }
       }
       if (now() >= t_end) {

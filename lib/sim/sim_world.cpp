@@ -227,22 +227,23 @@ bool SimWorld::tryCapture(int i) {
   ev.driver = i;
   ev.slip = slip;
   events_.push_back(ev);
-  if (noise_.slip_at_capture || (!holds_[other] && !tracker_.inFabric())) {
-    T_d_n_[i] = vision::offsetPose(slip) * c->T_d_n_seated;
-    holder_ = i;
-    place_ = NeedlePlace::Held;
-    settle_pending_[i] = false;
-    updateNeedlePose();
-    return true;
-  }
-  // Held elsewhere too (the other driver, the fabric): the jaws grip the needle where it
-  // is, and it settles into them (seated, slipped) once they alone hold it.
+  // The jaws grip the needle where it is; held elsewhere too (the other driver, the
+  // fabric), it settles into them only once they alone hold it (settleIfFree).
   T_d_n_[i] = T_dn;
   pending_slip_[i] = slip;
-  settle_pending_[i] = true;
   holder_ = i;
   place_ = NeedlePlace::Held;
+  settle_pending_[i] = !(noise_.slip_at_capture || (!holds_[other] && !tracker_.inFabric()));
+  if (!settle_pending_[i]) seat(i);
   return true;
+}
+
+void SimWorld::seat(int i) {
+  const std::optional<vision::JawClosure> c =
+      vision::closeJaws(options_.needle, options_.jaws, T_d_n_[i]);
+  const geom::Pose seated = c ? c->T_d_n_seated : T_d_n_[i];
+  T_d_n_[i] = vision::offsetPose(pending_slip_[i]) * seated;
+  updateNeedlePose();
 }
 
 void SimWorld::settleIfFree() {
@@ -250,11 +251,7 @@ void SimWorld::settleIfFree() {
     return;
   const int i = holder_;
   settle_pending_[i] = false;
-  const std::optional<vision::JawClosure> c =
-      vision::closeJaws(options_.needle, options_.jaws, T_d_n_[i]);
-  const geom::Pose seated = c ? c->T_d_n_seated : T_d_n_[i];
-  T_d_n_[i] = vision::offsetPose(pending_slip_[i]) * seated;
-  updateNeedlePose();
+  seat(i);
   SimEvent ev;
   ev.t = time();
   ev.kind = SimEvent::Settle;

@@ -25,9 +25,8 @@
 //     With SimNoise::slip_at_capture the needle settles at the capture whatever holds it
 //     (the harsher model). The needle moves with its newest grip; opening the jaw that
 //     holds it hands it to the other driver if that one holds it too, else the handover
-//     is missed: the needle stays in the fabric when
-//     part of it is below the fabric (moving with the mandrel), otherwise it falls to the
-//     table (z_w = 0);
+//     is missed: the needle stays in the fabric when part of it is below the fabric
+//     (moving with the mandrel), otherwise it falls to the table (z_w = 0);
 //  3. the stitch tracker (stitch_model.hpp) follows the needle through the fabric; at each
 //     entry the fabric's slack is drawn (N(0, fabric_slack)), at each pass-through whether
 //     the thread entangles (probability entanglement_rate, its own random stream);
@@ -179,6 +178,7 @@ class SimWorld {
   void stepJaw(int i, double dt);
   bool tryCapture(int i);
   void release(int i);
+  void seat(int i);  // centre, lay flat and slip the needle in jaws i (pending_slip_)
   void settleIfFree();
   void updateNeedlePose();
 
