@@ -271,9 +271,9 @@ Run addRunCommand(CLI::App& app) {
     if (!a->report.empty()) std::filesystem::create_directories(a->report);
     exec::JournalWriter journal(journal_path, {a->program, program_sha});
 
-    program::Program todo = prog;
-    if (a->stitches > 0 && first + a->stitches < todo.stitches.size()) todo.stitches.resize(first + a->stitches);
-    exec::Executor executor(todo, cellc, simcell.drivers, eo);
+    const std::size_t count = a->stitches > 0 ? static_cast<std::size_t>(a->stitches) : prog.stitches.size();
+    const std::size_t total = std::min(prog.stitches.size(), first + count);
+    exec::Executor executor(prog, cellc, simcell.drivers, eo);
     g_stop = 0;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -285,7 +285,6 @@ Run addRunCommand(CLI::App& app) {
       tracer.emplace(a->trace, simcell.world, truth);
       cb.trace = [&](const exec::TraceSample& ts) { (*tracer)(ts); };
     }
-    const std::size_t total = todo.stitches.size();
     cb.attempt_finished = [&](const exec::AttemptRecord& r) {
       std::string what = r.score ? (r.score->success ? fmt::format("success, stitch {:.2f} mm", 1e3 * r.score->stitch_size)
                                                      : "failed: " + r.score->cause + " (" + r.score->detail + ")")
@@ -295,7 +294,7 @@ Run addRunCommand(CLI::App& app) {
                what, r.t_end);
     };
     cb.stitch_finished = [&](const exec::StitchOutcome& s) { journal.append(s); };
-    const exec::RunSummary summary = executor.run(first, cb);
+    const exec::RunSummary summary = executor.run(first, count, cb);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
 

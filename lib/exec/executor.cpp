@@ -957,11 +957,12 @@ struct Executor::Impl {
     }
   }
 
-  RunSummary run(std::size_t first, const RunCallbacks& callbacks) {
+  RunSummary run(std::size_t first, std::size_t count, const RunCallbacks& callbacks) {
     cb = &callbacks;
     RunSummary summary;
     for (int i = 0; i < 3; ++i) check(drv.arms[i]->state(state[i]));
-    for (std::size_t s = first; s < prog.stitches.size(); ++s) {
+    const std::size_t end = first + std::min(count, prog.stitches.size() - std::min(first, prog.stitches.size()));
+    for (std::size_t s = first; s < end; ++s) {
       const program::Stitch& st = prog.stitches[s];
       StitchOutcome out;
       out.stitch = st.index;
@@ -1049,6 +1050,8 @@ Executor::Executor(const program::Program& program, const cell::CellConfig& cell
     : impl_(std::make_unique<Impl>(program, cell, drivers, std::move(options))) {}
 Executor::~Executor() = default;
 
-RunSummary Executor::run(std::size_t first, const RunCallbacks& callbacks) { return impl_->run(first, callbacks); }
+RunSummary Executor::run(std::size_t first, std::size_t count, const RunCallbacks& callbacks) {
+  return impl_->run(first, count, callbacks);
+}
 
 }  // namespace stentsew::exec

@@ -167,8 +167,10 @@ class Executor {
   Executor(const program::Program& program, const cell::CellConfig& cell, cell::Drivers& drivers,
            ExecOptions options = {});
   ~Executor();
-  // Sews the program's stitches from `first` (0-based, in sewing order) to the end.
-  RunSummary run(std::size_t first, const RunCallbacks& callbacks);
+  // Sews at most `count` of the program's stitches from `first` (0-based, in sewing order).
+  // What the executor knows of the mandrel (where its slots are) is the whole program's,
+  // so a stitch is sewn the same whichever stitches are sewn with it.
+  RunSummary run(std::size_t first, std::size_t count, const RunCallbacks& callbacks);
 
  private:
   struct Impl;

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "exec/io.hpp"
 #include "support/design_a_program.hpp"
@@ -94,6 +95,29 @@ TEST(RunCli, AnInterruptedRunLosesNoFinishedStitchAndResumes) {
   const Journal j2 = readJournal(dir + "/j.yaml");
   ASSERT_EQ(j2.stitches.size(), done + 1);
   EXPECT_EQ(j2.stitches.back().stitch, static_cast<int>(done));
+}
+
+// --stitches limits what is sewn, not what the executor knows of the mandrel: the first
+// stitch of a one-stitch run is the first of a two-stitch run, byte for byte (full mode, so
+// the needle's presentation, which keeps clear of the whole mandrel, is in it).
+TEST(RunCli, AStitchIsSewnTheSameWhicheverStitchesAreSewnWithIt) {
+  const Fixture& f = fixture();
+  const auto firstEntry = [&](int stitches) {
+    const std::string dir = fresh("stitches" + std::to_string(stitches));
+    const auto r = runCli("run '" + f.program + "' --puncture-only --sim-supersample 1 --seed 5 --stitches " +
+                              std::to_string(stitches) + " --journal '" + dir + "/j.yaml'",
+                          dir);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::istringstream in(slurp(dir + "/j.yaml"));
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("- {stitch: 0,", 0) == 0) return line;
+    ADD_FAILURE() << "no first stitch in " << dir << "/j.yaml";
+    return std::string();
+  };
+  const std::string one = firstEntry(1), two = firstEntry(2);
+  EXPECT_FALSE(one.empty());
+  EXPECT_EQ(one, two);
 }
 
 TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
