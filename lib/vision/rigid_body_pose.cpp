@@ -32,10 +32,17 @@ double markerRms(const Seen& s, const geom::Pose& T_c_b, const CameraModel& came
 double refineBodyPose(const std::vector<Eigen::Vector3d>& points_b,
                       const std::vector<Eigen::Vector2d>& pixels, const CameraModel& camera,
                       geom::Pose& T_c_b, int max_iterations, Eigen::Matrix<double, 6, 6>* covariance) {
-  const RefinementResult r = refinePose({RefinementView{&camera, geom::Pose::Identity(), points_b, pixels}},
+  const RefinementResult r = refinePose({RefinementView{&camera, geom::Pose::Identity(), points_b, pixels, {}}},
                                         T_c_b, max_iterations);
   if (covariance) *covariance = r.covariance;
   return r.rms;
+}
+
+Eigen::Matrix3d pointCovariance(const Eigen::Matrix<double, 6, 6>& covariance, const Eigen::Vector3d& p_c) {
+  Eigen::Matrix<double, 3, 6> A;
+  A.leftCols<3>() << 0, p_c.z(), -p_c.y(), -p_c.z(), 0, p_c.x(), p_c.y(), -p_c.x(), 0;  // -skew(p_c)
+  A.rightCols<3>().setIdentity();
+  return A * covariance * A.transpose();
 }
 
 BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObservation>& markers,
@@ -100,7 +107,7 @@ BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObserv
     inlier[i] = markerRms(seen[i], T, camera) < options.inlier_px;
   RefinementResult r;
   for (int round = 0; round < 3; ++round) {
-    RefinementView view{&camera, geom::Pose::Identity(), {}, {}};
+    RefinementView view{&camera, geom::Pose::Identity(), {}, {}, {}};
     for (std::size_t i = 0; i < seen.size(); ++i) {
       if (!inlier[i]) continue;
       const auto c = seen[i].marker->corners();

@@ -32,6 +32,11 @@ struct BodyPoseOptions {
   // With a prior (e.g. the tracker's prediction), hypotheses are ranked by support, then by
   // closeness to it.
   const geom::Pose* prior_T_c_b = nullptr;
+  // Stereo: a marker's corners weigh cos(view angle)^foreshortening_power in the joint
+  // refinement (view angle between its face normal and the line of sight, at the current
+  // estimate): a face seen obliquely has shorter, more blurred edges and its corners are
+  // the least accurate. 0: all corners weigh the same.
+  double foreshortening_power = 0;
 };
 
 struct BodyPose {
@@ -45,6 +50,11 @@ struct BodyPose {
   // the residual variance; for the Kalman filter's measurement noise.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
+
+// The covariance (m^2) of a point rigid on a body, at p_c in c, from the body pose's 6 x 6
+// covariance (BodyPose::covariance's convention): a rotation error omega moves it by
+// omega x p_c, a translation error by itself.
+Eigen::Matrix3d pointCovariance(const Eigen::Matrix<double, 6, 6>& covariance, const Eigen::Vector3d& p_c);
 
 BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObservation>& markers,
                           const CameraModel& camera, const BodyPoseOptions& options = {});

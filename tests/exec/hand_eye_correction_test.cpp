@@ -139,3 +139,41 @@ TEST(HandEyeCorrection, GateJudgesTheErrorAtTheGivenFrame) {
 }
 
 }  // namespace stentsew::exec
+
+namespace stentsew::exec {
+namespace {
+
+// Weighted samples: E is their weighted mean (translations of E differing only by a shift
+// average linearly), equal weights give the unweighted running mean bit for bit, and a
+// weight that is not positive and finite is refused.
+TEST(HandEyeCorrection, WeightedSamplesGiveTheWeightedMean) {
+  std::mt19937 rng(12);
+  const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_err = randomPose(rng, 0.002, 0.017);
+  const geom::Pose T_ee_b = geom::Pose::Identity();
+  HandEyeCorrection weighted(T_c_r, 0.0), equal(T_c_r, 0.01), unweighted(T_c_r, 0.01);
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+  double weight_sum = 0;
+  std::uniform_real_distribution<double> w(0.1, 10.0);
+  for (int k = 0; k < 50; ++k) {
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    const Eigen::Vector3d shift = randomPose(rng, 1e-4, 0.0).translation();
+    const geom::Pose seen = geom::Pose(Eigen::Translation3d(shift)) * T_c_r * T_err * T_r_ee * T_ee_b;
+    const double wk = w(rng);
+    weighted.addObservation(seen, T_r_ee, T_ee_b, geom::Pose::Identity(), wk);
+    equal.addObservation(seen, T_r_ee, T_ee_b, geom::Pose::Identity(), 3.0);
+    unweighted.addObservation(seen, T_r_ee, T_ee_b);
+    expected += wk * ((T_c_r * T_err * T_c_r.inverse()).translation() + shift);
+    weight_sum += wk;
+  }
+  expected /= weight_sum;
+  EXPECT_LT((weighted.E().translation() - expected).norm(), 1e-12);
+  EXPECT_LT(geom::poseError(weighted.E(), T_c_r * T_err * T_c_r.inverse()).rotation, 1e-12);
+  EXPECT_TRUE(equal.E().isApprox(unweighted.E(), 0.0)) << "equal weights changed the running mean";
+  const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+  for (const double bad : {0.0, -1.0, std::nan(""), static_cast<double>(INFINITY)})
+    EXPECT_THROW(weighted.addObservation(T_c_r * T_r_ee, T_r_ee, T_ee_b, geom::Pose::Identity(), bad),
+                 std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stentsew::exec
