@@ -54,7 +54,7 @@ MarkerPose estimateMarkerPose(const MarkerObservation& marker, double length,
   }
   RefinementView view{&camera, geom::Pose::Identity(),
                       std::vector<Eigen::Vector3d>(corners.begin(), corners.end()),
-                      std::vector<Eigen::Vector2d>(marker.corners.begin(), marker.corners.end()), {}};
+                      std::vector<Eigen::Vector2d>(marker.corners.begin(), marker.corners.end())};
   // IPPE's two solutions, each refined; the ambiguity is judged on the unrefined pair (the
   // refinement may carry both to the same minimum when the square is seen frontally).
   struct Solution {

@@ -35,26 +35,18 @@ bool hasDistortion(const CameraModel& c) {
 }
 
 // Sum of squared residuals; false when a point is behind its camera.
-double weight(const RefinementView& v, std::size_t i) { return v.weights.empty() ? 1.0 : v.weights[i]; }
-
-// Weighted sum of squared residuals, the points' count and their weights' sum; false when a
-// point is behind its camera.
-bool cost(const std::vector<RefinementView>& views, const geom::Pose& T_c_b, double& sum, int& n,
-          double* weight_sum = nullptr) {
+bool cost(const std::vector<RefinementView>& views, const geom::Pose& T_c_b, double& sum, int& n) {
   sum = 0;
   n = 0;
-  double ws = 0;
   for (const auto& v : views) {
     const geom::Pose T_v_b = v.T_v_c * T_c_b;
     for (std::size_t i = 0; i < v.points_b.size(); ++i) {
       const Eigen::Vector3d p = T_v_b * v.points_b[i];
       if (p.z() <= 1e-6) return false;
-      sum += weight(v, i) * (v.camera->project(p) - v.pixels[i]).squaredNorm();
-      ws += weight(v, i);
+      sum += (v.camera->project(p) - v.pixels[i]).squaredNorm();
       ++n;
     }
   }
-  if (weight_sum) *weight_sum = ws;
   return true;
 }
 
@@ -104,9 +96,8 @@ RefinementResult refinePose(const std::vector<RefinementView>& views, geom::Pose
         Eigen::Matrix<double, 3, 6> dp;
         dp << -skew(p_c), Eigen::Matrix3d::Identity();
         const Eigen::Matrix<double, 2, 6> J = projectionJacobian(*v.camera, p_v) * R_v_c * dp;
-        const double w = weight(v, i);
-        H += w * J.transpose() * J;
-        g += w * J.transpose() * r;
+        H += J.transpose() * J;
+        g += J.transpose() * r;
       }
     }
     bool improved = false;
@@ -134,10 +125,7 @@ RefinementResult refinePose(const std::vector<RefinementView>& views, geom::Pose
     }
     if (result.converged) break;
   }
-  double weight_sum = n;
-  cost(views, T_c_b, current, n, &weight_sum);
-  result.rms = std::sqrt(current / std::max(weight_sum, 1e-12));
-  // sigma^2 of a point of weight 1; H is weighted, so sigma2 * H^-1 is the covariance.
+  result.rms = std::sqrt(current / n);
   const double dof = std::max(1, 2 * n - 6);
   const double sigma2 = std::max(current / dof, 0.05 * 0.05);
   Eigen::FullPivLU<Matrix6> lu(H);

@@ -15,13 +15,10 @@ struct RefinementView {
   geom::Pose T_v_c = geom::Pose::Identity();  // reference camera c in this view's camera v
   std::vector<Eigen::Vector3d> points_b;      // m, body frame
   std::vector<Eigen::Vector2d> pixels;        // px, distorted, one per point
-  // Per point, the weight of its squared residual (inverse variance relative to the other
-  // points'); empty: all 1.
-  std::vector<double> weights;
 };
 
 struct RefinementResult {
-  double rms = 0;  // px over all points (weighted RMS when weights are given)
+  double rms = 0;  // px over all points
   int iterations = 0;
   bool converged = false;
   // Covariance of xi at the solution: sigma^2 (J^T J)^-1, sigma^2 the residual variance

@@ -32,7 +32,7 @@ double markerRms(const Seen& s, const geom::Pose& T_c_b, const CameraModel& came
 double refineBodyPose(const std::vector<Eigen::Vector3d>& points_b,
                       const std::vector<Eigen::Vector2d>& pixels, const CameraModel& camera,
                       geom::Pose& T_c_b, int max_iterations, Eigen::Matrix<double, 6, 6>* covariance) {
-  const RefinementResult r = refinePose({RefinementView{&camera, geom::Pose::Identity(), points_b, pixels, {}}},
+  const RefinementResult r = refinePose({RefinementView{&camera, geom::Pose::Identity(), points_b, pixels}},
                                         T_c_b, max_iterations);
   if (covariance) *covariance = r.covariance;
   return r.rms;
@@ -107,7 +107,7 @@ BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObserv
     inlier[i] = markerRms(seen[i], T, camera) < options.inlier_px;
   RefinementResult r;
   for (int round = 0; round < 3; ++round) {
-    RefinementView view{&camera, geom::Pose::Identity(), {}, {}, {}};
+    RefinementView view{&camera, geom::Pose::Identity(), {}, {}};
     for (std::size_t i = 0; i < seen.size(); ++i) {
       if (!inlier[i]) continue;
       const auto c = seen[i].marker->corners();

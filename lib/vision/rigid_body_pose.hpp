@@ -32,11 +32,6 @@ struct BodyPoseOptions {
   // With a prior (e.g. the tracker's prediction), hypotheses are ranked by support, then by
   // closeness to it.
   const geom::Pose* prior_T_c_b = nullptr;
-  // Stereo: a marker's corners weigh cos(view angle)^foreshortening_power in the joint
-  // refinement (view angle between its face normal and the line of sight, at the current
-  // estimate): a face seen obliquely has shorter, more blurred edges and its corners are
-  // the least accurate. 0: all corners weigh the same.
-  double foreshortening_power = 0;
 };
 
 struct BodyPose {

@@ -146,18 +146,12 @@ BodyPose estimateBodyPoseStereo(const MarkerBody& body, const std::vector<Marker
     for (int round = 0; round < 3; ++round) {
       std::vector<RefinementView> rv;
       for (const auto& v : views) {
-        RefinementView x{v.camera, v.T_v_l, {}, {}, {}};
+        RefinementView x{v.camera, v.T_v_l, {}, {}};
         for (std::size_t i = 0; i < v.seen.size(); ++i) {
           if (!v.inlier[i]) continue;
           const auto c = v.seen[i].second->corners();
           x.points_b.insert(x.points_b.end(), c.begin(), c.end());
           x.pixels.insert(x.pixels.end(), v.seen[i].first->corners.begin(), v.seen[i].first->corners.end());
-          if (options.foreshortening_power > 0) {
-            const geom::Pose T_v_mk = v.T_v_l * T * v.seen[i].second->T_b_mk;
-            const double cos_view = std::max(
-                0.05, T_v_mk.linear().col(2).dot(-T_v_mk.translation().normalized()));
-            x.weights.insert(x.weights.end(), c.size(), std::pow(cos_view, options.foreshortening_power));
-          }
         }
         if (!x.points_b.empty()) rv.push_back(std::move(x));
       }
