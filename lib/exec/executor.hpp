@@ -97,9 +97,8 @@ struct ExecOptions {
   // E's samples, and the slot's mean over a stitch, weighted by the inverse variance of the
   // tool's (the slot's) position in each frame's pose: frames with a grazing face, whose
   // orientation is poorly fixed and costs most at the tool 0.1 m from the adaptor, count less.
-  // Off: on design A (18 stitches, seed 7) it halved A's mean depth error at the tool in P1
-  // (-0.061 -> -0.028 mm) but sewed 10 of 15 against 16 of 18, and over ten puncture seeds
-  // the error moved by -0.012 +- 0.10 mm (paired): no gain shown.
+  // Off: it halved A's mean depth error at the tool in P1 (-0.061 -> -0.028 mm, design A)
+  // but widened the clearance's spread: 74 / 100 stitches of designs A-D sewn against 80.
   bool precision_weights = false;
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
   // off, for seconds where the arm holds still) are left out of the correction: the gate is
