@@ -45,7 +45,6 @@ FrameObservation CellVision::process(const cell::StereoFrame& frame) {
     }
     o.found = true;
     o.T_c_b_frame = p.T_c_b;
-    o.covariance_frame = p.covariance;
     o.T_c_b = filters_[b].predict(frame.t_exposure).T_c_b;
     at_exposure_[b] = o.T_c_b;
     last_seen_[b] = frame.t_exposure;

@@ -36,9 +36,6 @@ struct BodyObservation {
   bool found = false;            // a pose was estimated and the filter accepted it
   geom::Pose T_c_b = geom::Pose::Identity();  // the filtered pose at the exposure time
   geom::Pose T_c_b_frame = geom::Pose::Identity();  // this frame's own estimate (unfiltered)
-  // Its covariance (vision::BodyPose::covariance: rotation then translation, left
-  // perturbation in c).
-  Eigen::Matrix<double, 6, 6> covariance_frame = Eigen::Matrix<double, 6, 6>::Identity();
   vision::UpdateStatus update = vision::UpdateStatus::Rejected;
   std::string message;
 };

@@ -115,7 +115,6 @@ struct Executor::Impl {
   geom::Pose slot_T_m_s = geom::Pose::Identity();
   geom::Pose slot_T_c_m = geom::Pose::Identity();
   int slot_frames = 0;   // frames in the mean; -1: not measuring
-  double slot_weight_sum = 0;  // the mean's weights
   // The mandrel with its adaptor as a capsule about m's z axis (presentationClearance): over
   // the slots' and the adaptor's extent along z, radius the slots' (or the adaptor's).
   struct MandrelCapsule {
@@ -192,9 +191,7 @@ struct Executor::Impl {
       const geom::PoseError e = geom::poseError(T_c_m * slot_T_m_s, slot_delivered);
       if (e.translation <= opt.slot_gate_position && e.rotation <= opt.slot_gate_rotation) {
         ++slot_frames;
-        const double w = opt.precision_weights ? precisionAt(m, T_c_m * slot_T_m_s) : 1.0;
-        slot_weight_sum = (slot_frames == 1 ? 0.0 : slot_weight_sum) + w;
-        slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, w / slot_weight_sum);
+        slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, 1.0 / slot_frames);
         T_c_si = slot_T_c_m * slot_T_m_s;
       }
     }
@@ -212,18 +209,9 @@ struct Executor::Impl {
       const geom::Pose T_r_ee = robot::forwardKinematics(cell.arms[i].model, *q);
       // The frame's own estimate: the filter's, at the exposure time, lags in every
       // acceleration of the arm; E's running mean does the smoothing.
-      const double w =
-          opt.precision_weights ? precisionAt(b, b.T_c_b_frame * T_ee_body[i].inverse() * T_ee_tool[i]) : 1.0;
       corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, T_r_ee, T_ee_body[i],
-                             T_ee_body[i].inverse() * T_ee_tool[i], w);
+                             T_ee_body[i].inverse() * T_ee_tool[i]);
     }
-  }
-
-  // The inverse variance (1 / m^2) of the position of `T_c_x` (rigid on the body) in the
-  // frame's own pose estimate.
-  static double precisionAt(const BodyObservation& b, const geom::Pose& T_c_x) {
-    const double var = vision::pointCovariance(b.covariance_frame, T_c_x.translation()).trace();
-    return 1.0 / std::max(var, 1e-14);
   }
 
   void wait(double duration) {
@@ -973,7 +961,8 @@ struct Executor::Impl {
     cb = &callbacks;
     RunSummary summary;
     for (int i = 0; i < 3; ++i) check(drv.arms[i]->state(state[i]));
-    const std::size_t end = first + std::min(count, prog.stitches.size() - std::min(first, prog.stitches.size()));
+    const std::size_t n = prog.stitches.size();
+    const std::size_t end = first >= n ? first : first + std::min(count, n - first);
     for (std::size_t s = first; s < end; ++s) {
       const program::Stitch& st = prog.stitches[s];
       StitchOutcome out;

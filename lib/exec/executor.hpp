@@ -94,12 +94,6 @@ struct ExecOptions {
   // axis; a floor of 0.2 (5 frames) passed that on to the tool (+-0.4 mm in depth in P1).
   double correction_min_gain = 0.01;
   bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
-  // E's samples, and the slot's mean over a stitch, weighted by the inverse variance of the
-  // tool's (the slot's) position in each frame's pose: frames with a grazing face, whose
-  // orientation is poorly fixed and costs most at the tool 0.1 m from the adaptor, count less.
-  // Off: it halved A's mean depth error at the tool in P1 (-0.061 -> -0.028 mm, design A)
-  // but widened the clearance's spread: 74 / 100 stitches of designs A-D sewn against 80.
-  bool precision_weights = false;
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
   // off, for seconds where the arm holds still) are left out of the correction: the gate is
   // at the tool (good frames scatter by ~0.5 mm in depth and 0.15 deg there). A registration

@@ -1,28 +1,22 @@
 #include "exec/hand_eye_correction.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <stdexcept>
 
 namespace stentsew::exec {
 
 bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
-                                       const geom::Pose& T_ee_b, const geom::Pose& T_b_x, double weight) {
-  if (!(weight > 0) || !std::isfinite(weight))
-    throw std::invalid_argument("HandEyeCorrection: a sample's weight must be positive and finite");
+                                       const geom::Pose& T_ee_b, const geom::Pose& T_b_x) {
   if (gate_.min_samples > 0 && samples_ >= gate_.min_samples) {
     const geom::PoseError e = geom::poseError(T_c_b_seen * T_b_x, predict(T_r_ee, T_ee_b * T_b_x));
     if (e.translation > gate_.position || e.rotation > gate_.rotation) {
       if (++rejected_ < gate_.max_rejections) return false;
       samples_ = 0;  // the gate opens: start again from this sample
-      weight_sum_ = 0;
     }
   }
   rejected_ = 0;
   const geom::Pose sample = T_c_b_seen * (T_c_r_ * T_r_ee * T_ee_b).inverse();
   ++samples_;
-  weight_sum_ += weight;
-  const double gain = std::min(1.0, std::max(weight / weight_sum_, min_gain_ * (weight / (weight_sum_ / samples_))));
+  const double gain = std::max(1.0 / samples_, min_gain_);
   E_ = samples_ == 1 ? sample : geom::interpolate(E_, sample, gain);
   return true;
 }

@@ -9,10 +9,7 @@
 // with E (a pose in c) constant for a rigid base error. Every camera frame in which the
 // body is found gives a sample E_k = T_c_b_seen(t_e) * inverse(T_c_r * T_r_ee(q(t_e)) * T_ee_b),
 // with q taken at the frame's exposure time t_e (the latency compensation); E is their
-// running mean (gain 1/n, never below min_gain, so a changing error is followed). Samples
-// may carry weights (e.g. the inverse variance of the tool's position in that frame's
-// pose): sample k then enters with gain w_k / sum(w), never below min_gain * w_k / mean(w)
-// (at most 1), which is the unweighted rule when every weight is the same.
+// running mean (gain 1/n, never below min_gain, so a changing error is followed).
 // Commanding a frame x rigid on the flange (T_ee_x) to T_c_x* then means commanding
 //   T_r_ee* = inverse(E * T_c_r) * T_c_x* * inverse(T_ee_x),
 // i.e. the error between where x is seen and where it must be, mapped to the flange and
@@ -43,10 +40,9 @@ class HandEyeCorrection {
 
   // One observation: the body seen at T_c_b_seen while the flange was at T_r_ee (nominal
   // FK of the measured joints at the exposure time). False when the gate left it out.
-  // Precondition: weight > 0.
   bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b,
-                      const geom::Pose& T_b_x = geom::Pose::Identity(), double weight = 1);
-  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; rejected_ = 0; weight_sum_ = 0; }
+                      const geom::Pose& T_b_x = geom::Pose::Identity());
+  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; rejected_ = 0; }
   int rejectedInARow() const { return rejected_; }
 
   int samples() const { return samples_; }
@@ -63,7 +59,6 @@ class HandEyeCorrection {
   CorrectionGate gate_;
   int samples_ = 0;
   int rejected_ = 0;
-  double weight_sum_ = 0;
 };
 
 }  // namespace stentsew::exec

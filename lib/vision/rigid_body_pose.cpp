@@ -38,13 +38,6 @@ double refineBodyPose(const std::vector<Eigen::Vector3d>& points_b,
   return r.rms;
 }
 
-Eigen::Matrix3d pointCovariance(const Eigen::Matrix<double, 6, 6>& covariance, const Eigen::Vector3d& p_c) {
-  Eigen::Matrix<double, 3, 6> A;
-  A.leftCols<3>() << 0, p_c.z(), -p_c.y(), -p_c.z(), 0, p_c.x(), p_c.y(), -p_c.x(), 0;  // -skew(p_c)
-  A.rightCols<3>().setIdentity();
-  return A * covariance * A.transpose();
-}
-
 BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObservation>& markers,
                           const CameraModel& camera, const BodyPoseOptions& options) {
   BodyPose out;

@@ -46,11 +46,6 @@ struct BodyPose {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
-// The covariance (m^2) of a point rigid on a body, at p_c in c, from the body pose's 6 x 6
-// covariance (BodyPose::covariance's convention): a rotation error omega moves it by
-// omega x p_c, a translation error by itself.
-Eigen::Matrix3d pointCovariance(const Eigen::Matrix<double, 6, 6>& covariance, const Eigen::Vector3d& p_c);
-
 BodyPose estimateBodyPose(const MarkerBody& body, const std::vector<MarkerObservation>& markers,
                           const CameraModel& camera, const BodyPoseOptions& options = {});
 

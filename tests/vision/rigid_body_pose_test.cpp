@@ -153,37 +153,5 @@ TEST(RigidBodyPose, NothingSeen) {
   EXPECT_NE(p.message.find("no marker of mandrel_adaptor"), std::string::npos);
 }
 
-// A point rigid on the body: an isotropic rotation error sigma_r moves it by sigma_r |p|
-// across its line to c's origin and not along it; a translation error adds sigma_t^2 I.
-// Checked against the covariance of sampled perturbations of the pose.
-TEST(RigidBodyPose, PointCovarianceFollowsTheLeverArm) {
-  const double sr = 1e-3, st = 2e-4;
-  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
-  cov.diagonal() << sr * sr, sr * sr, sr * sr, st * st, st * st, st * st;
-  const Eigen::Vector3d p(0.05, -0.02, 0.45);
-  const Eigen::Matrix3d expected =
-      sr * sr * (p.squaredNorm() * Eigen::Matrix3d::Identity() - p * p.transpose()) + st * st * Eigen::Matrix3d::Identity();
-  EXPECT_LT((pointCovariance(cov, p) - expected).norm(), 1e-15);
-  // A correlated covariance against sampling: p moved by exp(xi) with xi ~ N(0, cov).
-  Eigen::Matrix<double, 6, 6> L = Eigen::Matrix<double, 6, 6>::Random() * 1e-3;
-  const Eigen::Matrix<double, 6, 6> full = L * L.transpose();
-  const Eigen::Matrix<double, 6, 6> chol = full.llt().matrixL();
-  std::mt19937 rng(4);
-  std::normal_distribution<double> n(0, 1);
-  Eigen::Matrix3d sampled = Eigen::Matrix3d::Zero();
-  const int N = 20000;
-  for (int k = 0; k < N; ++k) {
-    Eigen::Matrix<double, 6, 1> z;
-    for (int i = 0; i < 6; ++i) z[i] = n(rng);
-    const Eigen::Matrix<double, 6, 1> xi = chol * z;
-    const Eigen::Vector3d w = xi.head<3>();
-    const Eigen::Vector3d moved = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * p + xi.tail<3>();
-    sampled += (moved - p) * (moved - p).transpose();
-  }
-  sampled /= N;
-  const Eigen::Matrix3d analytic = pointCovariance(full, p);
-  EXPECT_LT((sampled - analytic).norm(), 0.05 * analytic.norm());
-}
-
 }  // namespace
 }  // namespace stentsew::vision
