@@ -45,7 +45,21 @@ struct Facet {
   NormalKind normal_kind = NormalKind::Flat;
   Vector3d axis_o = Vector3d::Zero(), axis_d = Vector3d::UnitZ();
   double torus_R = 0;
+  // Cylinder facets: the distance from the axis to the facet's plane, whose local y runs
+  // round the axis, so the surface normal at local (a, b) is along cyl_r n + b ey.
+  double cyl_r = 0;
 };
+
+// x^k for the highlight: by squaring when k is a small whole number (the scene's
+// shininesses), std::pow otherwise.
+inline double highlight(double x, float k) {
+  const int n = static_cast<int>(k);
+  if (n != k || n < 0 || n > 64) return std::pow(x, k);
+  double r = 1, b = x;
+  for (int e = n; e > 0; e >>= 1, b *= b)
+    if (e & 1) r *= b;
+  return r;
+}
 
 void setFrame(Facet& f, const Vector3d& o, const Vector3d& ex, const Vector3d& ey,
               const Vector3d& n) {
@@ -138,6 +152,7 @@ struct Builder {
       f.specular = spec;
       f.shininess = shin;
       f.normal_kind = NormalKind::Cylinder;
+      f.cyl_r = radius * std::cos(step / 2);
       f.axis_o = origin;
       f.axis_d = axis;
       facets.push_back(std::move(f));
@@ -291,7 +306,9 @@ float weave(double x, double y) {
   const int ix = static_cast<int>(std::floor(px)), iy = static_cast<int>(std::floor(py));
   const double fx = px - ix, fy = py - iy;
   const bool over = ((ix + iy) & 1) != 0;
-  const double thread = over ? std::sin(M_PI * fy) : std::sin(M_PI * fx);
+  // sin(pi u) on [0, 1] by Bhaskara's rational approximation (within 0.0017).
+  const double u = over ? fy : fx, q = u * (1 - u);
+  const double thread = 16 * q / (5 - 4 * q);
   return static_cast<float>(0.9 + 0.15 * thread);
 }
 
@@ -596,23 +613,39 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     }
     if (behind) continue;
     // The facet projects to a convex polygon: per row of samples only the columns within
-    // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are tested.
-    const auto rowSpan = [&](int J, int& lo, int& hi) {
+    // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are tested. Its left
+    // edge is a convex and its right edge a concave function of the row, so the columns
+    // between the larger of the left ends and the smaller of the right ends at the band's
+    // two sides lie inside for any sample offset within the band: [in_lo, in_hi] (by a
+    // margin of half a sample for the jitter and 1e-3 sample for rounding) skip the
+    // point-in-facet test.
+    const double margin = (c.jitter.empty() ? 0.0 : 0.5) + 1e-3;
+    const auto rowSpan = [&](int J, int& lo, int& hi, int& in_lo, int& in_hi) {
       const double y0 = J - 0.5, y1 = J + 0.5;
       double xl = 1e18, xr = -1e18;
+      bool crossed[2] = {false, false};
+      double cl[2] = {1e18, 1e18}, cr[2] = {-1e18, -1e18};
       const std::size_t n = poly.size();
       for (std::size_t k = 0; k < n; ++k) {
         const Vector2d& a = poly[k];
         const Vector2d& b = poly[(k + 1) % n];
         if (a.y() >= y0 && a.y() <= y1) xl = std::min(xl, a.x()), xr = std::max(xr, a.x());
-        for (const double yy : {y0, y1}) {
+        for (int e = 0; e < 2; ++e) {
+          const double yy = e == 0 ? y0 : y1;
           if ((a.y() - yy) * (b.y() - yy) > 0 || a.y() == b.y()) continue;
           const double x = a.x() + (b.x() - a.x()) * (yy - a.y()) / (b.y() - a.y());
           xl = std::min(xl, x), xr = std::max(xr, x);
+          crossed[e] = true;
+          cl[e] = std::min(cl[e], x), cr[e] = std::max(cr[e], x);
         }
       }
       lo = std::max(lo, static_cast<int>(std::floor(xl)) - 1);
       hi = std::min(hi, static_cast<int>(std::ceil(xr)) + 1);
+      in_lo = 1, in_hi = 0;
+      if (crossed[0] && crossed[1]) {
+        in_lo = static_cast<int>(std::ceil(std::max(cl[0], cl[1]) + margin));
+        in_hi = static_cast<int>(std::floor(std::min(cr[0], cr[1]) - margin));
+      }
     };
     const int i0 = std::max(0, static_cast<int>(std::floor(imin))),
               i1 = std::min(c.W - 1, static_cast<int>(std::ceil(imax))),
@@ -620,46 +653,52 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
               j1 = std::min(c.H - 1, static_cast<int>(std::ceil(jmax)));
     if (i0 > i1 || j0 > j1) continue;
     const double exo = f.ex.dot(f.o), eyo = f.ey.dot(f.o);
+    const double inv_s = 1.0 / s, inv_sfy = 1.0 / (s * fy);
     for (int J = j0; J <= j1; ++J) {
       const double y_row = (c.canvasToV(J) - cy) / fy;
       float* rad = c.radiance.ptr<float>(J);
       float* dep = c.depth.ptr<float>(J);
       int* own = c.owner.ptr<int>(J);
       const cv::Vec2f* jit = c.jitter.empty() ? nullptr : c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
-      int lo = i0, hi = i1;
-      rowSpan(J, lo, hi);
+      int lo = i0, hi = i1, in_lo = 1, in_hi = 0;
+      rowSpan(J, lo, hi, in_lo, in_hi);
       if (lo > hi) continue;
       c.drawn_lo[J] = std::min(c.drawn_lo[J], lo);
       c.drawn_hi[J] = std::max(c.drawn_hi[J], hi);
-      for (int I = lo; I <= hi; ++I) {
-        const cv::Vec2f o = jit ? jit[(I + c.jitter_i0) % kJitterTile] : cv::Vec2f(0, 0);
-        const double y = y_row + o[1] / (s * fy);
-        const double x = (c.canvasToU(I) + o[0] / s - cx - skew * y) / fx;
-        const Vector3d ray(x, y, 1);
-        const double d = f.n.dot(ray);
+      const double u_row0 = c.canvasToU(lo) - cx;
+      int jit_i = (lo + c.jitter_i0) % kJitterTile;
+      for (int I = lo; I <= hi; ++I, jit_i = jit_i + 1 == kJitterTile ? 0 : jit_i + 1) {
+        double y = y_row, u = u_row0 + (I - lo) * inv_s;
+        if (jit) {
+          const cv::Vec2f& o = jit[jit_i];
+          y += o[1] * inv_sfy;
+          u += o[0] * inv_s;
+        }
+        const double x = (u - skew * y) / fx;
+        const double d = f.n.x() * x + f.n.y() * y + f.n.z();
         if (std::abs(d) < 1e-12) continue;
         const double t = no / d;
         if (t < near || t >= dep[I]) continue;
-        const double a = t * f.ex.dot(ray) - exo, b = t * f.ey.dot(ray) - eyo;
+        const double a = t * (f.ex.x() * x + f.ex.y() * y + f.ex.z()) - exo,
+                     b = t * (f.ey.x() * x + f.ey.y() * y + f.ey.z()) - eyo;
         bool inside = true;
-        for (const Vector3d& hp : f.half)
-          if (hp.x() * a + hp.y() * b + hp.z() < 0) {
-            inside = false;
-            break;
-          }
+        if (I < in_lo || I > in_hi)
+          for (const Vector3d& hp : f.half)
+            if (hp.x() * a + hp.y() * b + hp.z() < 0) {
+              inside = false;
+              break;
+            }
         if (!inside) continue;
-        const Vector3d p = t * ray;
         // Shading normal.
         Vector3d n = f.n;
         if (f.normal_kind == NormalKind::Cylinder) {
-          const Vector3d q = p - f.axis_o;
-          n = (q - q.dot(f.axis_d) * f.axis_d).normalized();
+          n = (f.cyl_r * f.n + b * f.ey) / std::sqrt(f.cyl_r * f.cyl_r + b * b);
         } else if (f.normal_kind == NormalKind::Torus) {
-          const Vector3d q = p - f.axis_o;
+          const Vector3d q = t * Vector3d(x, y, 1) - f.axis_o;
           const Vector3d qp = q - q.dot(f.axis_d) * f.axis_d;
           n = (q - f.torus_R * qp.normalized()).normalized();
         }
-        const Vector3d view = -ray.normalized();
+        const Vector3d view = Vector3d(-x, -y, -1) / std::sqrt(x * x + y * y + 1);
         if (n.dot(view) < 0) n -= 2 * n.dot(view) * view;  // silhouette: keep it visible
         double albedo = f.albedo;
         int owner = -1;
@@ -686,7 +725,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
         double value = albedo * (ambient + diffuse * std::max(0.0, n.dot(L)));
         if (f.specular > 0) {
           const double nh = n.dot((L + view).normalized());
-          if (nh > 0) value += f.specular * std::pow(nh, f.shininess);
+          if (nh > 0) value += f.specular * highlight(nh, f.shininess);
         }
         rad[I] = static_cast<float>(value);
         dep[I] = static_cast<float>(t);

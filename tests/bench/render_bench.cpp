@@ -1,6 +1,7 @@
 // The renderer on the cell's scene: driver A holding the needle near the sewing pose, the
 // mandrel adaptor and mandrel on robot C's flange behind it, one 640 x 480 frame (3x
-// supersampling, default noise model), and a stereo pair.
+// supersampling, default noise model), a stereo pair, and a stereo pair as the simulated
+// cell's camera renders it (2x supersampling, jittered samples).
 // Run: build/tests/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -42,6 +43,19 @@ void BM_RenderStereoPair(benchmark::State& state) {
 
 }  // namespace
 
+// As the simulated cell's camera renders (SimCameraOptions: 2x supersampling, jittered).
+void BM_RenderStereoPairSimCamera(benchmark::State& state) {
+  const sim::Scene scene = cellScene();
+  sim::RenderOptions options;
+  options.supersample = 2;
+  options.jitter = true;
+  const sim::StereoRenderer renderer(test::cellStereoCamera(), options);
+  renderer.render(scene, geom::Pose::Identity(), 0);
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+}
+
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderStereoPairSimCamera)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderStereoPair)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -4,7 +4,8 @@
 #   1. needle puncture (Table II): the learned P1 reproduced from the table's six initial
 #      needle poses in driver A -> puncture error per trial and mean (paper: 0.48 mm);
 #   2. sewing designs A, B, C, D with the paper's attempt counts 18, 28, 18, 60 (compiled
-#      without retries, so one attempt per stitch) -> success rate, stitch size, causes;
+#      without retries, so one attempt per stitch; D's 60 on two grafts of its 36 slots)
+#      -> success rate, stitch size, causes;
 #   3. the same seeds without needle detection (markers only) and as record-and-replay.
 # Usage: bash tests/bench/sew_experiments.sh [build-dir] [out-dir] [modes...]
 # DESIGNS="A B" limits the designs (default A B C D); PUNCTURE=0 skips experiment 1.
@@ -41,32 +42,46 @@ if [[ " ${modes[*]} " == *" full "* ]] && [ "${PUNCTURE:-1}" != 0 ]; then
       --sim-needle-offset "$x" "$tx" "$ty" "$tz" --report "$dir" > "$dir.log" 2>&1 || true
   done
 fi
-# 2 and 3. Sewing, per mode and design.
+# 2 and 3. Sewing, per mode and design. A design with fewer slots than its attempt count
+# (D: 36 slots, 60 attempts) is sewn on further grafts of the same design, each a run of
+# its own (OUT/MODE-D, OUT/MODE-D-2, ...) seeded 7, 107, ...
+sew_graft() {  # mode design dir stitches first-seed
+  local mode=$1 d=$2 dir=$3 n=$4 seed=$5 restarts=0 done_n resume
+  rm -rf "$dir" "$dir.log"
+  mkdir -p "$dir"
+  # A run that aborts (the needle lost: an operator would re-thread it) is resumed from its
+  # journal with the next seed until the graft's stitch count is reached; the number of
+  # such restarts is reported.
+  while :; do
+    done_n=$(grep -c '^- ' "$dir/journal.yaml" 2>/dev/null || true)
+    [ "${done_n:-0}" -lt "$n" ] || break
+    resume=()
+    [ -f "$dir/journal.yaml" ] && resume=(--resume "$dir/journal.yaml")
+    "$bin" run "$out/$d.program.yaml" --mode "$mode" --stitches $((n - ${done_n:-0})) --seed "$seed" \
+      --report "$dir" "${resume[@]}" >> "$dir.log" 2>&1 && break
+    restarts=$((restarts + 1))
+    seed=$((seed + 1))
+    [ "$restarts" -lt "$n" ] || break
+  done
+  echo "$restarts" > "$dir/restarts"
+}
 for mode in "${modes[@]}"; do
   for d in "${designs[@]}"; do
-    # A run that aborts (the needle lost: an operator would re-thread it) is resumed from its
-    # journal with the next seed until the design's attempt count is reached; the number of
-    # such restarts is reported.
-    dir="$out/$mode-$d"
-    rm -rf "$dir"
-    mkdir -p "$dir"
     start=$(date +%s.%N)
-    n=${attempts[$d]}
-    restarts=0
-    seed=7
-    while :; do
-      done_n=$(grep -c '^- ' "$dir/journal.yaml" 2>/dev/null || true)
-      [ "${done_n:-0}" -lt "$n" ] || break
-      resume=()
-      [ -f "$dir/journal.yaml" ] && resume=(--resume "$dir/journal.yaml")
-      "$bin" run "$out/$d.program.yaml" --mode "$mode" --stitches $((n - ${done_n:-0})) --seed "$seed" \
-        --report "$dir" "${resume[@]}" >> "$dir.log" 2>&1 && break
-      restarts=$((restarts + 1))
-      seed=$((seed + 1))
-      [ "$restarts" -lt "$n" ] || break
+    slots=$(grep -c '^  - index: ' "$out/$d.program.yaml")
+    left=${attempts[$d]}
+    graft=1
+    rm -rf "$out/$mode-$d" "$out/$mode-$d"-[0-9]*
+    while [ "$left" -gt 0 ]; do
+      n=$(( left < slots ? left : slots ))
+      dir="$out/$mode-$d"
+      [ "$graft" -eq 1 ] || dir="$out/$mode-$d-$graft"
+      sew_graft "$mode" "$d" "$dir" "$n" $((7 + 100 * (graft - 1)))
+      echo "$mode $d graft $graft: $(tail -1 "$dir.log"), $(cat "$dir/restarts") restart(s)"
+      left=$((left - n))
+      graft=$((graft + 1))
     done
-    echo "$restarts" > "$dir/restarts"
-    echo "$mode $d: $(tail -1 "$dir.log"), $restarts restart(s) ($(echo "$(date +%s.%N) - $start" | bc) s)"
+    echo "$mode $d: $(echo "$(date +%s.%N) - $start" | bc) s"
   done
 done
 /usr/bin/python3 "$here/sew_summary.py" "$out" "${modes[@]}" | tee "$out/summary.md"

@@ -45,11 +45,14 @@ print("|---|---|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 2))
 for mode in modes:
     tot = {"n": 0, "s": 0, "done": 0, "sizes": [], "c": {c: 0 for c in causes}, "other": 0}
     for d in "ABCD":
-        p = os.path.join(out, f"{mode}-{d}", "report.yaml")
-        if not os.path.exists(p):
+        # The design's grafts: MODE-D, then MODE-D-2, MODE-D-3, ... (sew_experiments.sh).
+        dirs = [os.path.join(out, f"{mode}-{d}")]
+        while os.path.exists(os.path.join(out, f"{mode}-{d}-{len(dirs) + 1}")):
+            dirs.append(os.path.join(out, f"{mode}-{d}-{len(dirs) + 1}"))
+        dirs = [x for x in dirs if os.path.exists(os.path.join(x, "report.yaml"))]
+        if not dirs:
             continue
-        r = load(p)
-        at = r["attempts"]
+        at = [a for x in dirs for a in load(os.path.join(x, "report.yaml"))["attempts"]]
         n = len(at)
         s = sum(1 for a in at if a.get("success"))
         done = sum(1 for a in at if a.get("success") and a.get("completed"))
@@ -58,9 +61,10 @@ for mode in modes:
         other = n - s - sum(fail.values())
         mean = sum(sizes) / len(sizes) if sizes else float("nan")
         var = (sum((x - mean) ** 2 for x in sizes) / (len(sizes) - 1)) if len(sizes) > 1 else float("nan")
-        rs = os.path.join(out, f"{mode}-{d}", "restarts")
-        restarts = open(rs).read().strip() if os.path.exists(rs) else "?"
-        print(f"| {mode} | {d} | {n} | {s} | {100 * s / max(n, 1):.0f} % | {done} | {mean:.2f} | {var ** 0.5:.2f} | {var:.3f} | "
+        rss = [os.path.join(x, "restarts") for x in dirs]
+        restarts = str(sum(int(open(x).read().strip()) for x in rss)) if all(map(os.path.exists, rss)) else "?"
+        label = d if len(dirs) == 1 else f"{d} ({len(dirs)} grafts)"
+        print(f"| {mode} | {label} | {n} | {s} | {100 * s / max(n, 1):.0f} % | {done} | {mean:.2f} | {var ** 0.5:.2f} | {var:.3f} | "
               + " | ".join(str(fail[c]) for c in causes) + f" | {other} | {restarts} |")
         tot["n"] += n
         tot["s"] += s
