@@ -17,6 +17,7 @@ Run addCompileCommand(CLI::App& app) {
     std::string plan, primitives, output, cell, demos, on_failure = "skip";
     int retries = 2;
     double margin_deg = 5.0;
+    double depth_margin_mm = program::CompileOptions{}.depth_margin * 1e3;
     bool force = false;
   };
   auto a = std::make_shared<Args>();
@@ -33,6 +34,11 @@ Run addCompileCommand(CLI::App& app) {
   app.add_option("--joint-margin", a->margin_deg,
                  "Required distance of arms A's and B's joints from their limits along every reference, degrees")
       ->check(CLI::Range(0.0, 45.0));
+  app.add_option("--depth-margin", a->depth_margin_mm,
+                 "Lower the slot-anchored primitives (P1-P3) by this much below the demonstrated path "
+                 "along the slot's normal: wire clearance for a longer stitch, millimetres")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_flag("--force", a->force, "Accept a plan made for another cell file (its deliveries are still checked)");
   return [a](const Console& con) {
     using Clock = std::chrono::steady_clock;
@@ -42,6 +48,7 @@ Run addCompileCommand(CLI::App& app) {
     const program::CompileInputs in = program::loadCompileInputs(a->plan, a->primitives, cell_path, a->demos);
     program::CompileOptions opt;
     opt.joint_margin = a->margin_deg * M_PI / 180;
+    opt.depth_margin = a->depth_margin_mm * 1e-3;
     opt.recovery.retries = a->retries;
     opt.recovery.on_failure = a->on_failure == "abort" ? program::RecoveryPolicy::OnFailure::Abort
                                                        : program::RecoveryPolicy::OnFailure::Skip;

@@ -9,6 +9,7 @@
 #include "exec/hand_eye_correction.hpp"
 #include "exec/needle_grip.hpp"
 #include "exec/settle_verdict.hpp"
+#include "vision/needle_model.hpp"
 #include "robot/ik.hpp"
 #include "robot/kinematics.hpp"
 
@@ -652,13 +653,23 @@ struct Executor::Impl {
     if (!T)
       throw AttemptFailed{ExecFailure::NeedleNotFound,
                           fmt::format("{}: no needle detected in driver {}'s jaws", when, nameOf(driver))};
-    const geom::PoseError e = geom::poseError(*T, expected);
-    if (handover && (e.translation > prog.tolerances.needle_position || e.rotation > prog.tolerances.needle_rotation))
+    if (!handover) return *T;
+    const program::Tolerances& tol = prog.tolerances;
+    const vision::GripDeviation g = vision::gripDeviation(*T, expected);
+    const bool split = tol.needle_slide > 0;
+    const geom::PoseError e = split ? g.residual : geom::poseError(*T, expected);
+    if (e.translation > tol.needle_position || e.rotation > tol.needle_rotation)
       throw AttemptFailed{ExecFailure::NeedleOffGrip,
-                          fmt::format("{}: the needle in driver {} is {:.2f} mm, {:.1f} deg from the expected grip "
+                          fmt::format("{}: the needle in driver {} is {:.2f} mm, {:.1f} deg from the expected grip{} "
                                       "(tolerance {:.2f} mm, {:.1f} deg)",
                                       when, nameOf(driver), 1e3 * e.translation, e.rotation * kDeg,
-                                      1e3 * prog.tolerances.needle_position, prog.tolerances.needle_rotation * kDeg)};
+                                      split ? fmt::format(" besides a {:.1f} deg slide along the arc", g.slide * kDeg) : "",
+                                      1e3 * tol.needle_position, tol.needle_rotation * kDeg)};
+    if (split && std::abs(g.slide) > tol.needle_slide)
+      throw AttemptFailed{ExecFailure::NeedleOffGrip,
+                          fmt::format("{}: the needle in driver {} slid {:.1f} deg along its arc from the expected grip "
+                                      "(tolerance {:.1f} deg)",
+                                      when, nameOf(driver), g.slide * kDeg, tol.needle_slide * kDeg)};
     return *T;
   }
 

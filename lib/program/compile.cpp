@@ -226,6 +226,18 @@ CompileResult compileProgram(const CompileInputs& in, const CompileOptions& opt)
     prog.stitches.push_back(std::move(st));
   }
 
+  // The depth margin: the slot-anchored references (the needle going in, B reaching for
+  // its tip, the needle drawn through) lowered together, so the needle stays on its circle
+  // through the fabric and B's grip on it (P2's end against P3's start) is unchanged.
+  if (!(opt.depth_margin >= 0 && opt.depth_margin <= 1e-3))
+    throw std::invalid_argument(fmt::format("compile: depth margin {:.3g} m outside [0, 1 mm]", opt.depth_margin));
+  prog.depth_margin = opt.depth_margin;
+  geom::Pose T_s0_aim = geom::Pose::Identity();
+  T_s0_aim.translation() = Eigen::Vector3d(0, 0, -opt.depth_margin);
+  for (Reference& r : prog.cycle)
+    if (r.frame == "s0")
+      for (geom::Pose& T : r.T_frame_tool) T = T_s0_aim * T;
+
   // Reach: the moving arm's flange along every reference, frames anchored nominally.
   // An arm that holds the needle from one primitive into the next cannot re-configure in
   // between, so its references are checked as one continuous path: B over P2-P3, A over

@@ -70,7 +70,15 @@ struct CompileOptions {
   Tolerances tolerances{2e-3, 15.0 * M_PI / 180.0,  // needle deviation -> retry (slip up to 5 deg per axis)
                         2e-4, 0.5 * M_PI / 180.0,   // servo convergence
                         5e-4, 0.5 * M_PI / 180.0,   // slot delivery convergence
-                        1.0};                       // s without tracking
+                        1.0,                        // s without tracking
+                        30.0 * M_PI / 180.0};       // slide along the arc after a handover (2.1 mm of an 8 mm needle's wire)
+  // The slot-anchored primitives (P1-P3) lowered by this much along the slot's normal -z_s:
+  // the demonstrated path passes ~0.2 mm under the stent wire, and the look-and-move error
+  // along the normal (the camera's depth axis at the sewing pose) is ~0.2 mm sd, while on
+  // the deep side the needle has the whole 10 mm slot. Each 0.1 mm deeper gives ~0.09 mm
+  // more wire clearance and a ~0.33 mm longer stitch (a half-circle 8 mm needle). README,
+  // "Where it stands", has the measured trade-off.
+  double depth_margin = 0.08e-3;                    // m, >= 0
   double tension_max_travel = 0.12;                 // m (beyond the thread's slack)
   double tension_speed = 0.01;                      // m/s
   double tension_force_limit_factor = 5.0;          // force_limit = min(range, factor * threshold)

@@ -179,7 +179,8 @@ Program readProgramView(const YamlView& top) {
   p.joint_margin = top["joint_margin"].asDouble(0, M_PI / 4);
 
   const YamlView cy = top["cycle"];
-  cy.allowKeys({"duration_demo", "duration", "initial_state", "primitives", "gripper_events", "tension"});
+  cy.allowKeys({"duration_demo", "duration", "initial_state", "primitives", "gripper_events", "tension", "depth_margin"});
+  p.depth_margin = cy.has("depth_margin") ? cy["depth_margin"].asDouble(0, 1e-3) : 0.0;
   const YamlView init = cy["initial_state"];
   init.allowKeys({"A", "B", "needle"});
   if (init["A"].asString() != "closed") init["A"].fail("the cycle starts with driver A closed on the needle (Table I)");
@@ -228,7 +229,7 @@ Program readProgramView(const YamlView& top) {
 
   const YamlView tol = top["tolerances"];
   tol.allowKeys({"needle_position", "needle_rotation", "servo_position", "servo_rotation", "delivery_position",
-                 "delivery_rotation", "tracking_timeout"});
+                 "delivery_rotation", "tracking_timeout", "needle_slide"});
   Tolerances& t = p.tolerances;
   t.needle_position = positive(tol["needle_position"], 0.05);
   t.needle_rotation = positive(tol["needle_rotation"], M_PI);
@@ -237,6 +238,7 @@ Program readProgramView(const YamlView& top) {
   t.delivery_position = positive(tol["delivery_position"], 0.05);
   t.delivery_rotation = positive(tol["delivery_rotation"], M_PI);
   t.tracking_timeout = positive(tol["tracking_timeout"], 60);
+  t.needle_slide = tol.has("needle_slide") ? positive(tol["needle_slide"], M_PI) : 0.0;
 
   const YamlView rec = top["recovery"];
   rec.allowKeys({"restore", "retries", "on_failure"});
@@ -432,6 +434,7 @@ std::string programToYaml(const Program& p) {
   out << YAML::Key << "cycle" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "duration_demo" << YAML::Value << p.cycle_duration_demo;
   out << YAML::Key << "duration" << YAML::Value << p.cycle_duration;
+  if (p.depth_margin > 0) out << YAML::Key << "depth_margin" << YAML::Value << p.depth_margin;
   out << YAML::Key << "initial_state" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "A"
       << YAML::Value << "closed" << YAML::Key << "B" << YAML::Value << "open" << YAML::Key << "needle"
       << YAML::Value << "A" << YAML::EndMap;
@@ -492,6 +495,7 @@ std::string programToYaml(const Program& p) {
   out << YAML::Key << "delivery_position" << YAML::Value << t.delivery_position;
   out << YAML::Key << "delivery_rotation" << YAML::Value << t.delivery_rotation;
   out << YAML::Key << "tracking_timeout" << YAML::Value << t.tracking_timeout;
+  if (t.needle_slide > 0) out << YAML::Key << "needle_slide" << YAML::Value << t.needle_slide;
   out << YAML::EndMap;
   out << YAML::Key << "recovery" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "restore" << YAML::Value << "cycle_initial_state";

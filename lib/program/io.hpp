@@ -14,6 +14,7 @@
 //   cycle:                         # executed by every stitch with s0 -> its slot (program.hpp)
 //     duration_demo: s             # sum of the demonstrated durations
 //     duration: s                  # after R
+//     depth_margin: m              # optional (absent: 0): P1-P3 lowered along -z_s by it
 //     initial_state: {A: closed, B: open, needle: A}
 //     primitives:                  # P1..P5 (Table I)
 //       - {index, tool, frame, arm, anchor, grip (needle tools: T_d_n), duration_demo, duration,
@@ -21,7 +22,8 @@
 //     gripper_events: [{after: 1, driver: B, action: close}, ...]
 //     tension: {arm: A, direction_s: [3], threshold: N, force_limit: N, max_travel: m, speed: m/s}
 //   tolerances: {needle_position, needle_rotation, servo_position, servo_rotation,
-//                delivery_position, delivery_rotation, tracking_timeout}
+//                delivery_position, delivery_rotation, tracking_timeout,
+//                needle_slide (optional; absent: 0)}
 //   recovery: {restore: cycle_initial_state, retries: N, on_failure: skip|abort}
 //   reach: [{arm, min_margin, primitive, step, joint}, ...]     # 0 = the tension pull
 //   stitches:

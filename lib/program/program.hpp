@@ -94,6 +94,11 @@ struct Tolerances {
   // Look-and-move convergence of the delivered slot to T_c_sew (eq. 8).
   double delivery_position = 0, delivery_rotation = 0;  // m, rad
   double tracking_timeout = 0;  // s without a marker pose before the attempt fails
+  // After a handover, the wire's slide through the jaws along its own arc
+  // (vision::gripDeviation) that is accepted apart from the needle tolerance: the primitives
+  // are adapted to the detected grip, and a slide only moves where on the wire the jaws
+  // hold it. 0: the slide counts towards needle_rotation like any other rotation.
+  double needle_slide = 0;  // rad
 };
 
 struct RecoveryPolicy {
@@ -146,6 +151,9 @@ struct Program {
   RecoveryPolicy recovery;
   std::vector<ReachMargin> reach;  // one per arm, A then B
   double cycle_duration_demo = 0, cycle_duration = 0;  // s, sum over the five references
+  // How far compile lowered the slot-anchored references (P1-P3) along -z_s below the
+  // demonstrated mean (CompileOptions::depth_margin); they include it. 0 when absent.
+  double depth_margin = 0;  // m
   std::vector<Stitch> stitches;    // in sewing order
 };
 

@@ -98,4 +98,15 @@ std::optional<JawClosure> closeJaws(const NeedleModel& needle, const JawModel& j
   return c;
 }
 
+GripDeviation gripDeviation(const geom::Pose& T_d_n, const geom::Pose& T_d_n_expected) {
+  // The twist about z of the relative rotation (swing-twist decomposition).
+  const Eigen::Matrix3d R = T_d_n_expected.linear().transpose() * T_d_n.linear();
+  GripDeviation g;
+  g.slide = std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1));
+  geom::Pose unslid = T_d_n;
+  unslid.linear() = T_d_n.linear() * Eigen::AngleAxisd(-g.slide, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  g.residual = geom::poseError(unslid, T_d_n_expected);
+  return g;
+}
+
 }  // namespace stentsew::vision

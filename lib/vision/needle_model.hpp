@@ -82,6 +82,17 @@ geom::Pose T_d_n(const NeedleModel& needle, const NeedleOffset& o);
 // the pose is of that form; otherwise the translation's x and the rotation's xyz angles).
 NeedleOffset needleOffset(const NeedleModel& needle, const geom::Pose& T_d_n);
 
+// A held needle compared with an expected grip, both T_d_n: the slide of the wire through
+// the jaws along its own arc (the rotation about z_n through the circle's centre, which
+// moves the grip point along the wire but not the needle's circle), and what is left of
+// the deviation once that slide is undone. slide in (-pi, pi], +: the needle turned
+// tip-first (as in piercing) relative to the expected grip.
+struct GripDeviation {
+  double slide = 0;          // rad about z_n
+  geom::PoseError residual;  // between T_d_n * Rz(-slide) and the expected grip
+};
+GripDeviation gripDeviation(const geom::Pose& T_d_n, const geom::Pose& T_d_n_expected);
+
 // Closing a driver's jaws on the needle (the model the simulator and the executor share):
 // the wire's point nearest to the jaws' axis x_d within their length (x in
 // [tip_overhang - jaw_length, tip_overhang]) is found (arc samples, then a golden-section

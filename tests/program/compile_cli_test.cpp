@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "learn/io.hpp"
+#include "program/compile.hpp"
 #include "program/io.hpp"
 #include "program_fixtures.hpp"
 #include "support/run_cli.hpp"
@@ -76,10 +77,13 @@ TEST(CompileCli, CompilesThePrimitivesLearnedFromTheShippedDemonstrations) {
   const Program p = readProgram(out);
   const learn::PrimitiveSet set = learn::readPrimitives(prims);
   for (int i = 0; i < 5; ++i) {
-    // The program's time axis is the learned one, scaled by R; the poses are the GMR means.
+    // The program's time axis is the learned one, scaled by R; the poses are the GMR means,
+    // the slot-anchored ones lowered by the default depth margin along -z_s.
     ASSERT_EQ(p.cycle[i].size(), set.primitives[i].t.size());
     EXPECT_NEAR(p.cycle[i].duration, set.primitives[i].duration_scaled, 1e-6);
-    EXPECT_LT(geom::poseError(p.cycle[i].T_frame_tool.back(), set.primitives[i].mean.back()).translation, 1e-9);
+    geom::Pose T_aim = geom::Pose::Identity();
+    if (p.cycle[i].frame == "s0") T_aim.translation().z() = -CompileOptions{}.depth_margin;
+    EXPECT_LT(geom::poseError(p.cycle[i].T_frame_tool.back(), T_aim * set.primitives[i].mean.back()).translation, 1e-9);
   }
   EXPECT_LT(p.demo_slot_position_error, 1e-3);
 }

@@ -101,6 +101,40 @@ TEST(Compile, ReferencesRunOnTheRScaledTimeAxis) {
 
 // The nominal joint paths put each tool on its reference (forward kinematics, the cell's
 // driver mounting and the grip), within the joint limits less the margin.
+// The depth margin lowers P1-P3 (anchored on the slot) rigidly along -z_s and leaves the
+// needle-anchored P4-P5 and B's grip alone: compiled with and without it, every
+// slot-anchored pose differs by exactly Trans(0, 0, -margin) in s0.
+TEST(Compile, DepthMarginLowersTheSlotAnchoredPrimitivesRigidly) {
+  const Fixture& f = fixture();
+  CompileOptions none, deep;
+  none.depth_margin = 0;
+  deep.depth_margin = 0.3e-3;
+  const CompileResult a = compileProgram(f.inputs, none), b = compileProgram(f.inputs, deep);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  EXPECT_EQ(a.program.depth_margin, 0);
+  EXPECT_EQ(b.program.depth_margin, 0.3e-3);
+  int lowered = 0;
+  for (int i = 0; i < 5; ++i) {
+    const Reference &x = a.program.cycle[i], &y = b.program.cycle[i];
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      EXPECT_TRUE(y.T_frame_tool[k].linear().isApprox(x.T_frame_tool[k].linear(), 1e-15));
+      const Eigen::Vector3d shift_s0 = y.T_frame_tool[k].translation() - x.T_frame_tool[k].translation();
+      if (x.frame == "s0") {
+        EXPECT_NEAR((shift_s0 - Eigen::Vector3d(0, 0, -0.3e-3)).norm(), 0, 1e-15) << "P" << i + 1 << " step " << k;
+        ++lowered;
+      } else {
+        EXPECT_EQ(shift_s0.norm(), 0) << "P" << i + 1 << " step " << k;
+      }
+    }
+    EXPECT_TRUE(testing::posesNear(x.T_d_n, y.T_d_n, 1e-12, 1e-12)) << "P" << i + 1;
+  }
+  EXPECT_GT(lowered, 0);
+  CompileOptions bad;
+  bad.depth_margin = -1e-4;
+  EXPECT_THROW(compileProgram(f.inputs, bad), std::invalid_argument);
+}
+
 TEST(Compile, NominalJointPathsReproduceTheReferences) {
   const Fixture& f = fixture();
   const CompileResult r = compileProgram(f.inputs);

@@ -61,6 +61,25 @@ TEST(ProgramIo, RoundTripKeepsEveryField) {
   EXPECT_EQ(b.recovery.retries, a.recovery.retries);
   EXPECT_EQ(b.recovery.on_failure, a.recovery.on_failure);
   EXPECT_EQ(b.gripper_events.size(), 4u);
+  EXPECT_GT(a.tolerances.needle_slide, 0);
+  EXPECT_GT(a.depth_margin, 0);
+  EXPECT_NEAR(b.depth_margin, a.depth_margin, 1e-15);
+  EXPECT_NEAR(b.tolerances.needle_slide, a.tolerances.needle_slide, 1e-11);
+}
+
+// A program written before needle_slide existed: the slide counts towards needle_rotation.
+TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
+  Program small = compiled();
+  small.stitches.resize(2);
+  YAML::Node n = YAML::Load(programToYaml(small));
+  n["tolerances"].remove("needle_slide");
+  n["cycle"].remove("depth_margin");
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << n;
+  const Program old = parseProgram(e.c_str(), "old.yaml");
+  EXPECT_EQ(old.tolerances.needle_slide, 0.0);
+  EXPECT_EQ(old.depth_margin, 0.0);
 }
 
 // Each kind of bad input: the error names the file and the key path.
@@ -108,6 +127,8 @@ TEST(ProgramIo, RejectsBadPrograms) {
   expectError([](YAML::Node& n) { n["cycle"]["tension"]["direction_s"][0] = 3.0; }, "cycle.tension.direction_s");
   expectError([](YAML::Node& n) { n["cycle"]["duration"] = 1.0; }, "cycle.duration");
   expectError([](YAML::Node& n) { n["tolerances"]["servo_position"] = 0.0; }, "tolerances.servo_position");
+  expectError([](YAML::Node& n) { n["tolerances"]["needle_slide"] = -0.1; }, "tolerances.needle_slide");
+  expectError([](YAML::Node& n) { n["cycle"]["depth_margin"] = 0.01; }, "cycle.depth_margin");
   expectError([](YAML::Node& n) { n["recovery"]["on_failure"] = "retry"; }, "recovery.on_failure");
   expectError([](YAML::Node& n) { n["recovery"]["retries"] = -1; }, "recovery.retries");
   expectError([](YAML::Node& n) { n["stitches"][1]["index"] = 5; }, "stitches[1].index");

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <random>
 
 #include "vision/marker_body.hpp"
@@ -37,6 +38,41 @@ TEST(NeedleModel, OffsetRoundTripsOverTheSearchRange) {
     EXPECT_NEAR(back.rx, o.rx, 1e-12);
     EXPECT_NEAR(back.ry, o.ry, 1e-12);
     EXPECT_NEAR(back.rz, o.rz, 1e-12);
+  }
+}
+
+// A grip that is the expected one slid along the arc by phi, then moved off the needle's
+// circle by a small pose delta (applied in d): the slide comes back as phi, and the
+// residual is the pose delta's own (its twist about z_n aside: zero when the delta has no
+// rotation, so the residual is exactly its translation).
+TEST(NeedleModel, GripDeviationSeparatesTheSlideAlongTheArcFromTheRest) {
+  const NeedleModel needle;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 300; ++i) {
+    const geom::Pose expected = T_d_n(needle, {0.003 * u(rng), 0.1 * u(rng), 0.5 * u(rng), 0.3 * u(rng)});
+    const double phi = 1.2 * u(rng);
+    geom::Pose slid = expected;
+    slid.linear() = expected.linear() * Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const GripDeviation pure = gripDeviation(slid, expected);
+    EXPECT_NEAR(pure.slide, phi, 1e-12);
+    EXPECT_NEAR(pure.residual.translation, 0, 1e-12);
+    EXPECT_NEAR(pure.residual.rotation, 0, 1e-7);
+    // A slide leaves the circle where it was: the centre and the plane's normal.
+    EXPECT_NEAR((slid.translation() - expected.translation()).norm(), 0, 1e-15);
+    const Eigen::Vector3d t(0.001 * u(rng), 0.001 * u(rng), 0.001 * u(rng));
+    geom::Pose moved = slid;
+    moved.translation() += t;
+    const GripDeviation off = gripDeviation(moved, expected);
+    EXPECT_NEAR(off.slide, phi, 1e-12);
+    EXPECT_NEAR(off.residual.translation, t.norm(), 1e-12);
+    // A tilt of the needle's plane (about x_n) is residual rotation, not slide.
+    const double tilt = 0.2 * u(rng);
+    geom::Pose tilted = slid;
+    tilted.linear() = slid.linear() * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const GripDeviation tl = gripDeviation(tilted, expected);
+    EXPECT_NEAR(tl.residual.rotation, std::abs(tilt), 1e-7);
+    EXPECT_GT(geom::poseError(tilted, expected).rotation + 1e-12, tl.residual.rotation);
   }
 }
 
