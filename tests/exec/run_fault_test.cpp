@@ -35,7 +35,10 @@ using testing::slurp;
 
 constexpr const char* kSeed = " --seed 3";
 constexpr const char* kReplay = " --mode replay";
-constexpr const char* kFull = " --puncture-only --sim-supersample 1";
+// The puncture task in full mode with the simulated camera's default 2x2 supersampling: at
+// 1x1 the jagged marker edges leave arm A's pose ~1-2 mm off before P1 in most seeds (the
+// settle then fails), so whether the fault-free run reached P1 depended on the seed.
+constexpr const char* kFull = " --puncture-only";
 
 using Fixture = testing::ProgramFixture;
 
