@@ -623,8 +623,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     const auto rowSpan = [&](int J, int& lo, int& hi, int& in_lo, int& in_hi) {
       const double y0 = J - 0.5, y1 = J + 0.5;
       double xl = 1e18, xr = -1e18;
-      bool crossed[2] = {false, false};
-      double cl[2] = {1e18, 1e18}, cr[2] = {-1e18, -1e18};
+      double cl[2] = {1e18, 1e18}, cr[2] = {-1e18, -1e18};  // the polygon's extent at y0, y1
       const std::size_t n = poly.size();
       for (std::size_t k = 0; k < n; ++k) {
         const Vector2d& a = poly[k];
@@ -635,14 +634,13 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
           if ((a.y() - yy) * (b.y() - yy) > 0 || a.y() == b.y()) continue;
           const double x = a.x() + (b.x() - a.x()) * (yy - a.y()) / (b.y() - a.y());
           xl = std::min(xl, x), xr = std::max(xr, x);
-          crossed[e] = true;
           cl[e] = std::min(cl[e], x), cr[e] = std::max(cr[e], x);
         }
       }
       lo = std::max(lo, static_cast<int>(std::floor(xl)) - 1);
       hi = std::min(hi, static_cast<int>(std::ceil(xr)) + 1);
       in_lo = 1, in_hi = 0;
-      if (crossed[0] && crossed[1]) {
+      if (cl[0] <= cr[0] && cl[1] <= cr[1]) {  // the polygon spans the whole band
         in_lo = static_cast<int>(std::ceil(std::max(cl[0], cl[1]) + margin));
         in_hi = static_cast<int>(std::floor(std::min(cr[0], cr[1]) - margin));
       }
