@@ -188,7 +188,11 @@ struct Executor::Impl {
     if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found && slot_frames >= 0) {
       // Frames whose slot is far from the delivery's (a view of the adaptor partly hidden
       // by the drivers) are left out.
-      const geom::Pose T_c_m = m.T_c_b_frame * T_ee_body[kC].inverse() * T_ee_tool[kC];
+      geom::Pose T_c_a = m.T_c_b_frame;
+      if (opt.slot_rotation_from_encoders && corr[kC].samples() > 0)
+        if (const std::optional<Eigen::VectorXd> q = hist[kC].at(f.t_exposure))
+          T_c_a.linear() = corr[kC].predictRotation(robot::forwardKinematics(cell.arms[kC].model, *q), T_ee_body[kC]);
+      const geom::Pose T_c_m = T_c_a * T_ee_body[kC].inverse() * T_ee_tool[kC];
       const geom::PoseError e = geom::poseError(T_c_m * slot_T_m_s, slot_delivered);
       if (e.translation <= opt.slot_gate_position && e.rotation <= opt.slot_gate_rotation) {
         ++slot_frames;

@@ -104,6 +104,13 @@ struct ExecOptions {
   // one measured at the delivery's end.
   double slot_gate_position = 0.001;        // m
   double slot_gate_rotation = 0.5 * M_PI / 180;  // rad
+  // The slot's orientation from C's encoders with the run's mean hand-eye rotation
+  // (HandEyeCorrection::meanRotation), its adaptor's position from the camera. The
+  // adaptor's orientation as seen is off by ~0.1 deg for a whole stitch (the error depends
+  // on the view), which the ~0.1 m from the adaptor to the slot turn into ~0.1 mm along
+  // the slot's normal, where the needle passes under the wire; the mean over the run's
+  // poses averages the views' errors. false: the camera's orientation of the adaptor.
+  bool slot_rotation_from_encoders = true;
   // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
   // then P1 reversed to withdraw the needle; nothing else.
   bool puncture_only = false;

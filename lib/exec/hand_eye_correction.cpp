@@ -18,6 +18,8 @@ bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom:
   ++samples_;
   const double gain = std::max(1.0 / samples_, min_gain_);
   E_ = samples_ == 1 ? sample : geom::interpolate(E_, sample, gain);
+  const Eigen::Quaterniond q(sample.linear());
+  R_mean_ = samples_ == 1 ? q : R_mean_.slerp(1.0 / samples_, q);
   return true;
 }
 
@@ -27,6 +29,10 @@ geom::Pose HandEyeCorrection::flangeFor(const geom::Pose& T_c_x, const geom::Pos
 
 geom::Pose HandEyeCorrection::predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
   return E_ * T_c_r_ * T_r_ee * T_ee_x;
+}
+
+Eigen::Matrix3d HandEyeCorrection::predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
+  return R_mean_.toRotationMatrix() * (T_c_r_ * T_r_ee * T_ee_x).linear();
 }
 
 }  // namespace stentsew::exec

@@ -21,6 +21,17 @@
 // or grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
 // opens (the error really changed, e.g. the arm was re-registered) and E restarts from the
 // next sample.
+//
+// The rotation of a rigid base error does not change from pose to pose (an arm's
+// repeatability displaces its flange, it does not turn it), whereas what the camera sees of
+// a body's orientation is off by an error that depends on the view (~0.1 deg for the
+// mandrel's adaptor, the same for every frame of a pose). E follows the view of the last
+// ~1 / min_gain frames; meanRotation() is the mean of every accepted sample's rotation
+// since the start (or since the gate last opened), which averages the views' errors over
+// all the poses seen. predictRotation() puts a body's orientation in c from the encoders
+// with it.
+#include <Eigen/Geometry>
+
 #include "geom/pose.hpp"
 
 namespace stentsew::exec {
@@ -42,7 +53,12 @@ class HandEyeCorrection {
   // FK of the measured joints at the exposure time). False when the gate left it out.
   bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b,
                       const geom::Pose& T_b_x = geom::Pose::Identity());
-  void reset() { E_ = geom::Pose::Identity(); samples_ = 0; rejected_ = 0; }
+  void reset() {
+    E_ = geom::Pose::Identity();
+    R_mean_ = Eigen::Quaterniond::Identity();
+    samples_ = 0;
+    rejected_ = 0;
+  }
   int rejectedInARow() const { return rejected_; }
 
   int samples() const { return samples_; }
@@ -51,10 +67,15 @@ class HandEyeCorrection {
   geom::Pose flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const;
   // Where x is predicted in the camera for a flange pose (the model with the correction).
   geom::Pose predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
+  // The mean rotation of E over every accepted sample (identity before the first).
+  const Eigen::Quaterniond& meanRotation() const { return R_mean_; }
+  // x's orientation in c for a flange pose, with the mean rotation: R_c_x.
+  Eigen::Matrix3d predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
 
  private:
   geom::Pose T_c_r_ = geom::Pose::Identity();
   geom::Pose E_ = geom::Pose::Identity();
+  Eigen::Quaterniond R_mean_ = Eigen::Quaterniond::Identity();
   double min_gain_ = 0.2;
   CorrectionGate gate_;
   int samples_ = 0;

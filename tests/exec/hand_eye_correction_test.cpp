@@ -61,6 +61,44 @@ TEST(HandEyeCorrection, AveragesNoisyObservations) {
   EXPECT_GT(err, 0.0);
 }
 
+// The rotation of a rigid base error is the same at every pose; what the camera sees of a
+// body's orientation is off by an error fixed for each pose (the view). E, with a gain
+// floor, ends with the last pose's error; the mean rotation averages the errors of all
+// the poses, and predictRotation puts the body's orientation through it.
+TEST(HandEyeCorrection, MeanRotationAveragesTheViewsOfManyPoses) {
+  std::mt19937 rng(5);
+  const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_err = randomPose(rng, 0.002, 0.017);
+  const geom::Pose T_c_r_true = T_c_r * T_err;
+  const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0);
+  HandEyeCorrection c(T_c_r, 0.01);
+  const double view_sigma = 0.1 * M_PI / 180;  // rad per axis, fixed per pose
+  const int poses = 25, frames = 200;
+  geom::Pose T_r_ee, view;
+  for (int p = 0; p < poses; ++p) {
+    T_r_ee = randomPose(rng, 0.3, 0.5);
+    view = randomPose(rng, 0.0, view_sigma);
+    for (int k = 0; k < frames; ++k)
+      c.addObservation(view * randomPose(rng, 2e-4, 0.2 * view_sigma) * T_c_r_true * T_r_ee * T_ee_b, T_r_ee, T_ee_b);
+  }
+  ASSERT_EQ(c.samples(), poses * frames);
+  const Eigen::Matrix3d R_true = (T_c_r_true * T_c_r.inverse()).linear();
+  const double mean_err = Eigen::AngleAxisd(c.meanRotation().toRotationMatrix() * R_true.transpose()).angle();
+  const double last_err = Eigen::AngleAxisd(c.E().linear() * R_true.transpose()).angle();
+  // E ends with the last view (its 200 frames weigh 1 - 0.99^200 = 87 %); the mean is off
+  // by view_sigma * sqrt(3 / poses) RMS (0.035 deg): within 3 of those.
+  const double e_to_last_view = Eigen::AngleAxisd(c.E().linear() * (view.linear() * R_true).transpose()).angle();
+  EXPECT_LT(e_to_last_view, 0.35 * view_sigma * std::sqrt(3.0));
+  EXPECT_LT(mean_err, 3 * view_sigma * std::sqrt(3.0 / poses));
+  EXPECT_LT(mean_err, 0.6 * last_err);
+  // Predicted with the mean rotation, the body's orientation is the true one as well.
+  const Eigen::Matrix3d R_c_b = c.predictRotation(T_r_ee, T_ee_b);
+  EXPECT_LT(Eigen::AngleAxisd(R_c_b * (T_c_r_true * T_r_ee * T_ee_b).linear().transpose()).angle(),
+            3 * view_sigma * std::sqrt(3.0 / poses));
+  // reset() forgets it.
+  c.reset();
+  EXPECT_TRUE(c.meanRotation().isApprox(Eigen::Quaterniond::Identity()));
+}
+
 }  // namespace
 // A view far from the prediction (a garbage pose) is left out once the gate is armed; a
 // lasting change opens the gate after max_rejections views and E follows it.
