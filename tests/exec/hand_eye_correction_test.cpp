@@ -15,7 +15,7 @@ namespace {
 geom::Pose randomPose(std::mt19937& rng, double p, double r) {
   std::normal_distribution<double> n(0, 1);
   geom::Vector6d xi;
-  for (int i = 0; i < 3; ++i) xi[i] = r * n(rng), xi[3 + i] = p * n(rng);
+  for (int i = 0; i < 3; ++i) xi[i] = p * n(rng), xi[3 + i] = r * n(rng);  // [rho, omega]
   return geom::poseExp(xi);
 }
 
