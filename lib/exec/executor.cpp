@@ -648,10 +648,21 @@ struct Executor::Impl {
                   bool near_expected) {
     if (opt.mode != ExecMode::Full) return expected;
     // Lift the needle clear of the fabric and the mandrel first (servoed, straight up).
+    // A before P1 holds the needle clear of them already (at its home, or where the last
+    // pull left it): losing its adaptor there or seeing it off (lifted towards the camera,
+    // its faces can all be grazing: seed 100 lost it at the home in every attempt, or saw
+    // it 2.5 mm off while its joints were on target) leaves the presentation to the
+    // joint-space transit.
     if (const std::optional<geom::Pose> seen = seenTool(driver)) {
       geom::Pose lifted = *seen;
       lifted.translation().z() -= opt.present_lift;
-      approach(driver, *seen, lifted, false);
+      try {
+        approach(driver, *seen, lifted, false);
+      } catch (const AttemptFailed& f) {
+        if (driver != kA || after_primitive != 0 ||
+            (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged))
+          throw;
+      }
     }
     const std::optional<geom::Pose> T = presentAndDetect(driver, expected, after_primitive, near_expected);
     if (!T)

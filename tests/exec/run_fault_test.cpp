@@ -79,6 +79,23 @@ struct Baseline {
   Journal journal;
   std::vector<Phase> phases;
   std::string out;
+  std::string observations;  // the trace's camera frames (t_exposure, t, phase, arm, ...)
+  // The cell-clock time of the first camera frame in which `arm` was seen during `phase`.
+  double firstSeen(const std::string& phase, char arm) const {
+    std::ifstream in(observations);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string te, t, ph, a;
+      std::getline(ss, te, ',');
+      std::getline(ss, t, ',');
+      std::getline(ss, ph, ',');
+      std::getline(ss, a, ',');
+      if (ph == phase && a[0] == arm) return std::stod(t);
+    }
+    throw std::runtime_error("the fault-free run never saw arm " + std::string(1, arm) + " in " + phase);
+  }
   // The first execution of `phase` in stitch `stitch` (in its first attempt that has one).
   Phase find(int stitch, const std::string& phase) const {
     const auto& attempts = journal.stitches.at(stitch).attempts;
@@ -98,7 +115,7 @@ Baseline baseline(const std::string& name, const std::string& mode_args, int sti
                             " --journal '" + dir + "/j.yaml' --sim-trace '" + dir + "/trace.csv'",
                         dir);
   if (r.code != 0) throw std::runtime_error("the fault-free run failed: " + r.err);
-  return {readJournal(dir + "/j.yaml"), readPhases(dir + "/trace.csv"), r.out};
+  return {readJournal(dir + "/j.yaml"), readPhases(dir + "/trace.csv"), r.out, dir + "/trace.observations.csv"};
 }
 
 // Two stitches sewn in record-and-replay mode.
@@ -375,6 +392,27 @@ TEST(RunFaults, OccludedMarkersLoseTrackingAndStopTheRun) {
   ASSERT_EQ(j.stitches[0].attempts.size(), k + 1u);
   EXPECT_EQ(j.stitches[0].attempts[k].failure, ExecFailure::TrackingLost);
   expectResumes(f, kReplay);
+}
+
+// Driver A's markers hidden for 1.5 s from the start of its lift before P1 (the needle is
+// clear of the fabric there): the lift stops where A was last seen and the attempt goes on
+// to the presentation (a joint-space transit) and P1, as a grazing view of the adaptor
+// lifted from its home had better not end the attempt.
+TEST(RunFaults, AdaptorLostDuringTheLiftBeforeP1IsNotAFailure) {
+  const Baseline& base = fullBaseline();
+  ASSERT_EQ(base.journal.stitches.at(0).attempts.at(0).failure, ExecFailure::None);
+  const double lift = base.firstSeen("needle in A before P1", 'A');
+  const FaultRun f = runWithFaults(
+      "lift_occlusion", "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(lift, lift + 1.5) + "}]", kFull,
+      1);
+  expectCompleted(f);
+  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
+  ASSERT_EQ(j.stitches.size(), 1u);
+  const auto& at = j.stitches[0].attempts;
+  ASSERT_FALSE(at.empty());
+  EXPECT_EQ(at[0].failure, ExecFailure::None) << at[0].message;
+  EXPECT_TRUE(at[0].completed);
+  EXPECT_GT(at[0].t_end, lift + 1.5);
 }
 
 }  // namespace
