@@ -334,22 +334,6 @@ PrismAdaptorItem adaptorItem(const cell::PrismAdaptor& adaptor, std::string name
 }
 
 // Canvas geometry, resampling maps, background and buffers, made once per camera.
-namespace {
-
-// Standard normal samples, drawn once (seeded) for the image noise of every renderer.
-const std::vector<float>& normalTable() {
-  static const std::vector<float> table = [] {
-    std::vector<float> t(std::size_t{1} << 20);
-    std::mt19937_64 g(0x5eed0f0015eull);
-    std::normal_distribution<float> normal(0.0f, 1.0f);
-    for (float& v : t) v = normal(g);
-    return t;
-  }();
-  return table;
-}
-
-}  // namespace
-
 constexpr int kJitterTile = 97;  // samples; prime, so the tile's period matches no image structure
 
 struct Renderer::Cache {
@@ -807,18 +791,10 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   img = img.mul(c.illumination);
   if (nm.offset != 0) img += nm.offset;
   if (nm.sigma > 0) {
-    // Every row's noise is a run of standard normal samples from a random place in a table
-    // drawn once: per pixel N(0, sigma^2), independent within a frame (two rows share
-    // samples only when their places lie within a row of each other, ~0.1 % of pairs) and
-    // from frame to frame, at a tenth of the cost of drawing 300 000 normals per image.
-    const std::vector<float>& table = normalTable();
-    std::mt19937_64 g(seed ^ 0x9e3779b97f4a7c15ull);
-    const auto sigma = static_cast<float>(nm.sigma);
-    for (int J = 0; J < h; ++J) {
-      const float* n = table.data() + g() % (table.size() - static_cast<std::size_t>(w));
-      float* row = img.ptr<float>(J);
-      for (int I = 0; I < w; ++I) row[I] += sigma * n[I];
-    }
+    cv::Mat noise(h, w, CV_32F);
+    cv::RNG rng(seed ^ 0x9e3779b97f4a7c15ull);
+    rng.fill(noise, cv::RNG::NORMAL, 0, nm.sigma);
+    img += noise;
   }
   img.convertTo(frame.image, CV_8U);
   return frame;
