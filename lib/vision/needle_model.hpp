@@ -66,9 +66,10 @@ struct NeedleSearchRange {
   double tx = 0.005;
   double rx = 10 * M_PI / 180, ry = 60 * M_PI / 180, rz = 30 * M_PI / 180;
   NeedleOffset centre;
+  // Within the box; its faces included to within rounding (at(+-1, ...) lies on them).
   bool contains(const NeedleOffset& o) const {
-    return std::abs(o.tx - centre.tx) <= tx && std::abs(o.rx - centre.rx) <= rx &&
-           std::abs(o.ry - centre.ry) <= ry && std::abs(o.rz - centre.rz) <= rz;
+    const auto in = [](double v, double c, double h) { return std::abs(v - c) <= h * (1 + 1e-12) + 1e-15; };
+    return in(o.tx, centre.tx, tx) && in(o.rx, centre.rx, rx) && in(o.ry, centre.ry, ry) && in(o.rz, centre.rz, rz);
   }
   // centre + u * half-width for u in [-1, 1]^4.
   NeedleOffset at(double u_tx, double u_rx, double u_ry, double u_rz) const {

@@ -45,6 +45,24 @@ TEST(NeedleModel, OffsetRoundTripsOverTheSearchRange) {
 // circle by a small pose delta (applied in d): the slide comes back as phi, and the
 // residual is the pose delta's own (its twist about z_n aside: zero when the delta has no
 // rotation, so the residual is exactly its translation).
+// A search box holds its own faces (at(+-1, ...), as a search clamped to them returns) and
+// nothing beyond them; seed 500 + 12 of the detector's narrow-box test once returned a face
+// that contains() rejected by one rounding step.
+TEST(NeedleSearchRange, ContainsItsFacesAndNothingBeyond) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1, 1), h(1e-4, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    vision::NeedleSearchRange r;
+    r.tx = 0.01 * h(rng), r.rx = h(rng), r.ry = h(rng), r.rz = h(rng);
+    r.centre = {0.01 * u(rng), u(rng), u(rng), u(rng)};
+    const double a = u(rng) > 0 ? 1.0 : -1.0, b = u(rng) > 0 ? 1.0 : -1.0;
+    EXPECT_TRUE(r.contains(r.at(a, b, -a, -b))) << trial;
+    EXPECT_TRUE(r.contains(r.at(u(rng), u(rng), u(rng), u(rng)))) << trial;
+    EXPECT_FALSE(r.contains(r.at(a * (1 + 1e-6), 0, 0, 0))) << trial;
+    EXPECT_FALSE(r.contains(r.at(0, 0, b * (1 + 1e-6), 0))) << trial;
+  }
+}
+
 TEST(NeedleModel, GripDeviationSeparatesTheSlideAlongTheArcFromTheRest) {
   const NeedleModel needle;
   std::mt19937 rng(11);
