@@ -650,9 +650,9 @@ struct Executor::Impl {
     // Lift the needle clear of the fabric and the mandrel first (servoed, straight up).
     // A before P1 holds the needle clear of them already (at its home, or where the last
     // pull left it): losing its adaptor there or seeing it off (lifted towards the camera,
-    // its faces can all be grazing: seed 100 lost it at the home in every attempt, or saw
-    // it 2.5 mm off while its joints were on target) leaves the presentation to the
-    // joint-space transit.
+    // its faces can all be grazing: 4 of 18 puncture trials lost it lifted from its home,
+    // and one attempt saw it 2.5 mm off while its joints were on target) leaves the
+    // presentation to the joint-space transit.
     if (const std::optional<geom::Pose> seen = seenTool(driver)) {
       geom::Pose lifted = *seen;
       lifted.translation().z() -= opt.present_lift;
