@@ -185,13 +185,19 @@ struct Executor::Impl {
     if (f.sequence <= last_seq) return;
     last_seq = f.sequence;
     const FrameObservation obs = vision->process(f);
+    // The flanges of the arms seen, at the frame's exposure time (nominal FK of the joints
+    // measured then).
+    std::array<std::optional<geom::Pose>, 3> T_r_ee_seen;
+    for (int i = 0; i < 3; ++i)
+      if (obs.bodies[static_cast<int>(bodyOf(i))].found)
+        if (const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure))
+          T_r_ee_seen[i] = robot::forwardKinematics(cell.arms[i].model, *q);
     if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found && slot_frames >= 0) {
       // Frames whose slot is far from the delivery's (a view of the adaptor partly hidden
       // by the drivers) are left out.
       geom::Pose T_c_a = m.T_c_b_frame;
-      if (opt.slot_rotation_from_encoders && corr[kC].samples() > 0)
-        if (const std::optional<Eigen::VectorXd> q = hist[kC].at(f.t_exposure))
-          T_c_a.linear() = corr[kC].predictRotation(robot::forwardKinematics(cell.arms[kC].model, *q), T_ee_body[kC]);
+      if (opt.slot_rotation_from_encoders && corr[kC].samples() > 0 && T_r_ee_seen[kC])
+        T_c_a.linear() = corr[kC].predictRotation(*T_r_ee_seen[kC], T_ee_body[kC]);
       const geom::Pose T_c_m = T_c_a * T_ee_body[kC].inverse() * T_ee_tool[kC];
       const geom::PoseError e = geom::poseError(T_c_m * slot_T_m_s, slot_delivered);
       if (e.translation <= opt.slot_gate_position && e.rotation <= opt.slot_gate_rotation) {
@@ -203,18 +209,16 @@ struct Executor::Impl {
     for (int i = 0; i < 3; ++i) {
       const BodyObservation& b = obs.bodies[static_cast<int>(bodyOf(i))];
       if (!b.found) continue;
-      const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure);
       if (cb && cb->trace) {
         TraceSample ts = traceSample(i, f.t_exposure);
         ts.kind = TraceSample::Observation;
         ts.T_c_tool_target = b.T_c_b_frame * T_ee_body[i].inverse() * T_ee_tool[i];
         cb->trace(ts);
       }
-      if (!q) continue;
-      const geom::Pose T_r_ee = robot::forwardKinematics(cell.arms[i].model, *q);
+      if (!T_r_ee_seen[i]) continue;
       // The frame's own estimate: the filter's, at the exposure time, lags in every
       // acceleration of the arm; E's running mean does the smoothing.
-      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, T_r_ee, T_ee_body[i],
+      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, *T_r_ee_seen[i], T_ee_body[i],
                              T_ee_body[i].inverse() * T_ee_tool[i]);
     }
   }
