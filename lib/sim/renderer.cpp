@@ -9,6 +9,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 namespace stentsew::sim {
 
@@ -497,6 +498,149 @@ cv::Mat makeBackground(const Background& bg, int W, int H, int s, unsigned seed)
   return out;
 }
 
+// One facet's samples along one canvas row J: the columns [lo, hi] its extent covers,
+// [from, to] of them that may hit it, [in_lo, in_hi] certainly inside; normalised ray
+// coordinates of J's centre (y_row) and of column lo's (u_row0, before dividing by fx);
+// the row's buffers and jitter offsets (jit null without jitter; jit_i: column from's).
+struct SampleRow {
+  int lo = 0, hi = -1, from = 0, to = -1, in_lo = 1, in_hi = 0;
+  double y_row = 0, u_row0 = 0;
+  float* rad = nullptr;
+  float* dep = nullptr;
+  int* own = nullptr;
+  const cv::Vec2f* jit = nullptr;
+  int jit_i = 0;
+};
+
+struct FacetPlane;
+
+// The per-render constants of the sample loop: intrinsics, sample spacing, the light.
+struct SampleLoop {
+  double fx, skew, near, inv_s, inv_sfy;  // inv_s = 1 / s, inv_sfy = 1 / (s fy)
+  Vector3d L;                             // towards the light, unit
+  double ambient, diffuse;
+
+  template <Shade kShade, NormalKind kNormal>
+  void row(const Facet& f, const FacetPlane& p, const SampleRow& r) const;
+
+  // The sample loop for the facet's shading and normals, without per-sample dispatch.
+  using RowFn = void (SampleLoop::*)(const Facet&, const FacetPlane&, const SampleRow&) const;
+  static RowFn rowFn(const Facet& f);
+};
+
+// A facet's plane terms shared by its samples: ray (x, y, 1) meets it at t = no / d with
+// d = n.(x, y, 1); local coordinates a = t ex.(x, y, 1) - exo, b likewise; lit: the
+// Lambert factor of its flat normal; cell_scale: 1 / (2 half_L) for its marker cells.
+struct FacetPlane {
+  double no, exo, eyo, lit, cell_scale;
+  FacetPlane(const Facet& f, double no, const SampleLoop& l)
+      : no(no), exo(f.ex.dot(f.o)), eyo(f.ey.dot(f.o)),
+        lit(l.ambient + l.diffuse * std::max(0.0, f.n.dot(l.L))),
+        cell_scale(f.half_L > 0 ? 1 / (2 * f.half_L) : 0) {}
+};
+
+// Local (a, b) within the facet's half-planes.
+inline bool insideFacet(const Facet& f, double a, double b) {
+  for (const Vector3d& hp : f.half)
+    if (hp.x() * a + hp.y() * b + hp.z() < 0) return false;
+  return true;
+}
+
+// static_cast<int>(num / den * cells) for num >= 0, den > 0: from num * inv_den unless
+// that product is within 1e-9 of a whole number (a rounding of 1e-15 could then change the
+// whole part).
+inline int cellIndex(double num, double den, double inv_den, int cells) {
+  const double q = num * inv_den * cells;
+  const int k = static_cast<int>(q);
+  const double frac = q - k;
+  if (frac > 1e-9 && frac < 1 - 1e-9) return k;
+  return static_cast<int>(num / den * cells);
+}
+
+template <Shade kShade, NormalKind kNormal>
+void SampleLoop::row(const Facet& f, const FacetPlane& p, const SampleRow& r) const {
+  int jit_i = r.jit_i;
+  for (int I = r.from; I <= r.to; ++I, jit_i = jit_i + 1 == kJitterTile ? 0 : jit_i + 1) {
+    double y = r.y_row, u = r.u_row0 + (I - r.lo) * inv_s;
+    if (r.jit) {
+      const cv::Vec2f& o = r.jit[jit_i];
+      y += o[1] * inv_sfy;
+      u += o[0] * inv_s;
+    }
+    const double x = (u - skew * y) / fx;
+    const double d = f.n.x() * x + f.n.y() * y + f.n.z();
+    if (std::abs(d) < 1e-12) continue;
+    const double t = p.no / d;
+    if (t < near || t >= r.dep[I]) continue;
+    const double a = t * (f.ex.x() * x + f.ex.y() * y + f.ex.z()) - p.exo,
+                 b = t * (f.ey.x() * x + f.ey.y() * y + f.ey.z()) - p.eyo;
+    if ((I < r.in_lo || I > r.in_hi) && !insideFacet(f, a, b)) continue;
+    // Shading normal.
+    Vector3d n = f.n;
+    if constexpr (kNormal == NormalKind::Cylinder) {
+      n = (f.cyl_r * f.n + b * f.ey) / std::sqrt(f.cyl_r * f.cyl_r + b * b);
+    } else if constexpr (kNormal == NormalKind::Torus) {
+      const Vector3d q = t * Vector3d(x, y, 1) - f.axis_o;
+      const Vector3d qp = q - q.dot(f.axis_d) * f.axis_d;
+      n = (q - f.torus_R * qp.normalized()).normalized();
+    }
+    // n.dot(view) has the sign of -n.(x, y, 1) but where rounding may decide it: view
+    // only then and for the highlight.
+    const double nw = n.x() * x + n.y() * y + n.z();
+    const bool facing =
+        nw < -1e-9 * (std::abs(n.x() * x) + std::abs(n.y() * y) + std::abs(n.z()));
+    const bool specular = f.specular > 0;
+    Vector3d view = Vector3d::Zero();
+    if (!facing || specular) {
+      view = Vector3d(-x, -y, -1) / std::sqrt(x * x + y * y + 1);
+      if (n.dot(view) < 0) n -= 2 * n.dot(view) * view;  // silhouette: keep it visible
+    }
+    double albedo = f.albedo;
+    int owner = -1;
+    if constexpr (kShade == Shade::Marker) {
+      const double qa = std::abs(a), qb = std::abs(b);
+      if (qa <= f.half_L && qb <= f.half_L) {
+        const int cells = f.bits->rows;
+        const int col = std::clamp(cellIndex(a + f.half_L, 2 * f.half_L, p.cell_scale, cells), 0, cells - 1);
+        const int row = std::clamp(cellIndex(f.half_L - b, 2 * f.half_L, p.cell_scale, cells), 0, cells - 1);
+        albedo = f.bits->at<std::uint8_t>(row, col) ? kWhite : kBlack;
+        owner = f.marker;
+      } else if (qa <= f.half_q && qb <= f.half_q) {
+        albedo = kWhite;
+      }
+    } else if constexpr (kShade == Shade::Fabric) {
+      if (a >= f.fabric_lo && a <= f.fabric_hi) albedo = f.fabric_albedo * weave(a, b + f.tex_y0);
+    }
+    const bool flat_lit = kNormal == NormalKind::Flat && facing;  // n is f.n
+    double value = albedo * (flat_lit ? p.lit : ambient + diffuse * std::max(0.0, n.dot(L)));
+    if (specular) {
+      const double nh = n.dot((L + view).normalized());
+      if (nh > 0) value += f.specular * highlight(nh, f.shininess);
+    }
+    r.rad[I] = static_cast<float>(value);
+    r.dep[I] = static_cast<float>(t);
+    r.own[I] = owner;
+  }
+}
+
+SampleLoop::RowFn SampleLoop::rowFn(const Facet& f) {
+  using N = NormalKind;
+  const auto pick = [&](auto shade) -> RowFn {
+    constexpr Shade S = decltype(shade)::value;
+    switch (f.normal_kind) {
+      case N::Cylinder: return &SampleLoop::row<S, N::Cylinder>;
+      case N::Torus: return &SampleLoop::row<S, N::Torus>;
+      default: return &SampleLoop::row<S, N::Flat>;
+    }
+  };
+  switch (f.shade) {
+    case Shade::Marker: return pick(std::integral_constant<Shade, Shade::Marker>{});
+    case Shade::Fabric: return pick(std::integral_constant<Shade, Shade::Fabric>{});
+    case Shade::Metal: return pick(std::integral_constant<Shade, Shade::Metal>{});
+    default: return pick(std::integral_constant<Shade, Shade::Plain>{});
+  }
+}
+
 }  // namespace
 
 Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_t seed) const {
@@ -586,10 +730,11 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   }
 
   // Rasterisation.
-  const Vector3d L = scene.lighting.towards_light_c.normalized();
-  const double ambient = scene.lighting.ambient, diffuse = scene.lighting.diffuse;
   const double fx = K(0, 0), fy = K(1, 1), skew = K(0, 1), cx = K(0, 2), cy = K(1, 2);
   const double near = options_.near;
+  const SampleLoop loop{fx, skew, near, 1.0 / s, 1.0 / (s * fy),
+                        scene.lighting.towards_light_c.normalized(), scene.lighting.ambient,
+                        scene.lighting.diffuse};
   std::vector<Vector2d> poly;
   for (std::size_t fi = 0; fi < facets.size(); ++fi) {
     const Facet& f = facets[fi];
@@ -613,14 +758,15 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     }
     if (behind) continue;
     // The facet projects to a convex polygon: per row of samples only the columns within
-    // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are tested. Its left
-    // edge is a convex and its right edge a concave function of the row, so the columns
-    // between the larger of the left ends and the smaller of the right ends at the band's
-    // two sides lie inside for any sample offset within the band: [in_lo, in_hi] (by a
-    // margin of half a sample for the jitter and 1e-3 sample for rounding) skip the
-    // point-in-facet test.
+    // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are stepped over, and
+    // of them only those a sample may hit (by a margin of half a sample for the jitter and
+    // 1e-3 sample for rounding) tested. Its left edge is a convex and its right edge a
+    // concave function of the row, so the columns between the larger of the left ends and
+    // the smaller of the right ends at the band's two sides lie inside for any sample
+    // offset within the band: [in_lo, in_hi] (by the same margin) skip the point-in-facet
+    // test.
     const double margin = (c.jitter.empty() ? 0.0 : 0.5) + 1e-3;
-    const auto rowSpan = [&](int J, int& lo, int& hi, int& in_lo, int& in_hi) {
+    const auto rowSpan = [&](int J, SampleRow& r) {
       const double y0 = J - 0.5, y1 = J + 0.5;
       double xl = 1e18, xr = -1e18;
       double cl[2] = {1e18, 1e18}, cr[2] = {-1e18, -1e18};  // the polygon's extent at y0, y1
@@ -637,12 +783,14 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
           cl[e] = std::min(cl[e], x), cr[e] = std::max(cr[e], x);
         }
       }
-      lo = std::max(lo, static_cast<int>(std::floor(xl)) - 1);
-      hi = std::min(hi, static_cast<int>(std::ceil(xr)) + 1);
-      in_lo = 1, in_hi = 0;
+      r.lo = std::max(r.lo, static_cast<int>(std::floor(xl)) - 1);
+      r.hi = std::min(r.hi, static_cast<int>(std::ceil(xr)) + 1);
+      r.from = static_cast<int>(std::max(static_cast<double>(r.lo), std::ceil(xl - margin)));
+      r.to = static_cast<int>(std::min(static_cast<double>(r.hi), std::floor(xr + margin)));
+      r.in_lo = 1, r.in_hi = 0;
       if (cl[0] <= cr[0] && cl[1] <= cr[1]) {  // the polygon spans the whole band
-        in_lo = static_cast<int>(std::ceil(std::max(cl[0], cl[1]) + margin));
-        in_hi = static_cast<int>(std::floor(std::min(cr[0], cr[1]) - margin));
+        r.in_lo = static_cast<int>(std::ceil(std::max(cl[0], cl[1]) + margin));
+        r.in_hi = static_cast<int>(std::floor(std::min(cr[0], cr[1]) - margin));
       }
     };
     const int i0 = std::max(0, static_cast<int>(std::floor(imin))),
@@ -650,85 +798,25 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
               j0 = std::max(0, static_cast<int>(std::floor(jmin))),
               j1 = std::min(c.H - 1, static_cast<int>(std::ceil(jmax)));
     if (i0 > i1 || j0 > j1) continue;
-    const double exo = f.ex.dot(f.o), eyo = f.ey.dot(f.o);
-    const double inv_s = 1.0 / s, inv_sfy = 1.0 / (s * fy);
+    const FacetPlane plane(f, no, loop);
+    const SampleLoop::RowFn drawRow = SampleLoop::rowFn(f);
     for (int J = j0; J <= j1; ++J) {
-      const double y_row = (c.canvasToV(J) - cy) / fy;
-      float* rad = c.radiance.ptr<float>(J);
-      float* dep = c.depth.ptr<float>(J);
-      int* own = c.owner.ptr<int>(J);
-      const cv::Vec2f* jit = c.jitter.empty() ? nullptr : c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
-      int lo = i0, hi = i1, in_lo = 1, in_hi = 0;
-      rowSpan(J, lo, hi, in_lo, in_hi);
-      if (lo > hi) continue;
-      c.drawn_lo[J] = std::min(c.drawn_lo[J], lo);
-      c.drawn_hi[J] = std::max(c.drawn_hi[J], hi);
-      const double u_row0 = c.canvasToU(lo) - cx;
-      int jit_i = (lo + c.jitter_i0) % kJitterTile;
-      for (int I = lo; I <= hi; ++I, jit_i = jit_i + 1 == kJitterTile ? 0 : jit_i + 1) {
-        double y = y_row, u = u_row0 + (I - lo) * inv_s;
-        if (jit) {
-          const cv::Vec2f& o = jit[jit_i];
-          y += o[1] * inv_sfy;
-          u += o[0] * inv_s;
-        }
-        const double x = (u - skew * y) / fx;
-        const double d = f.n.x() * x + f.n.y() * y + f.n.z();
-        if (std::abs(d) < 1e-12) continue;
-        const double t = no / d;
-        if (t < near || t >= dep[I]) continue;
-        const double a = t * (f.ex.x() * x + f.ex.y() * y + f.ex.z()) - exo,
-                     b = t * (f.ey.x() * x + f.ey.y() * y + f.ey.z()) - eyo;
-        bool inside = true;
-        if (I < in_lo || I > in_hi)
-          for (const Vector3d& hp : f.half)
-            if (hp.x() * a + hp.y() * b + hp.z() < 0) {
-              inside = false;
-              break;
-            }
-        if (!inside) continue;
-        // Shading normal.
-        Vector3d n = f.n;
-        if (f.normal_kind == NormalKind::Cylinder) {
-          n = (f.cyl_r * f.n + b * f.ey) / std::sqrt(f.cyl_r * f.cyl_r + b * b);
-        } else if (f.normal_kind == NormalKind::Torus) {
-          const Vector3d q = t * Vector3d(x, y, 1) - f.axis_o;
-          const Vector3d qp = q - q.dot(f.axis_d) * f.axis_d;
-          n = (q - f.torus_R * qp.normalized()).normalized();
-        }
-        const Vector3d view = Vector3d(-x, -y, -1) / std::sqrt(x * x + y * y + 1);
-        if (n.dot(view) < 0) n -= 2 * n.dot(view) * view;  // silhouette: keep it visible
-        double albedo = f.albedo;
-        int owner = -1;
-        switch (f.shade) {
-          case Shade::Marker: {
-            const double qa = std::abs(a), qb = std::abs(b);
-            if (qa <= f.half_L && qb <= f.half_L) {
-              const int cells = f.bits->rows;
-              const int col = std::clamp(static_cast<int>((a + f.half_L) / (2 * f.half_L) * cells), 0, cells - 1);
-              const int row = std::clamp(static_cast<int>((f.half_L - b) / (2 * f.half_L) * cells), 0, cells - 1);
-              albedo = f.bits->at<std::uint8_t>(row, col) ? kWhite : kBlack;
-              owner = f.marker;
-            } else if (qa <= f.half_q && qb <= f.half_q) {
-              albedo = kWhite;
-            }
-            break;
-          }
-          case Shade::Fabric:
-            if (a >= f.fabric_lo && a <= f.fabric_hi) albedo = f.fabric_albedo * weave(a, b + f.tex_y0);
-            break;
-          default:
-            break;
-        }
-        double value = albedo * (ambient + diffuse * std::max(0.0, n.dot(L)));
-        if (f.specular > 0) {
-          const double nh = n.dot((L + view).normalized());
-          if (nh > 0) value += f.specular * highlight(nh, f.shininess);
-        }
-        rad[I] = static_cast<float>(value);
-        dep[I] = static_cast<float>(t);
-        own[I] = owner;
+      SampleRow r;
+      r.lo = i0, r.hi = i1;
+      rowSpan(J, r);
+      if (r.lo > r.hi) continue;
+      c.drawn_lo[J] = std::min(c.drawn_lo[J], r.lo);
+      c.drawn_hi[J] = std::max(c.drawn_hi[J], r.hi);
+      r.y_row = (c.canvasToV(J) - cy) / fy;
+      r.u_row0 = c.canvasToU(r.lo) - cx;
+      r.rad = c.radiance.ptr<float>(J);
+      r.dep = c.depth.ptr<float>(J);
+      r.own = c.owner.ptr<int>(J);
+      if (!c.jitter.empty()) {
+        r.jit = c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
+        r.jit_i = (r.from + c.jitter_i0) % kJitterTile;
       }
+      (loop.*drawRow)(f, plane, r);
     }
   }
 
