@@ -544,7 +544,7 @@ struct Executor::Impl {
   // at the sewing pose itself the camera looks along the needle's plane (edge-on).
   // `lateral`: moved this far across (horizontally, perpendicular to the offset); `farther`:
   // present_offset and present_lift grown by 1 cm and 2 cm.
-  geom::Pose presentation(int arm, double lateral, bool farther) const {
+  geom::Pose presentation(int arm, double lateral, bool farther, double tilt_change = 0) const {
     const Eigen::Vector3d z(0, 0, 1);
     // Beside the mandrel, towards the arm's base, so that the table is behind the needle;
     // the jaws pointing from the arm towards the sewing pose.
@@ -553,7 +553,7 @@ struct Executor::Impl {
     side.z() = 0;
     side = side.norm() > 1e-6 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d dir = -side;
-    const double a = opt.present_tilt;
+    const double a = opt.present_tilt + tilt_change;
     const Eigen::Vector3d x = std::cos(a) * z + std::sin(a) * dir;
     const Eigen::Vector3d e1 = -std::sin(a) * z + std::cos(a) * dir;
     const Eigen::Vector3d y = -e1;
@@ -608,12 +608,14 @@ struct Executor::Impl {
     struct Place {
       geom::Pose T_c_d;
       double clearance;
+      double lateral;
+      bool farther;
     };
     std::vector<Place> places;
     for (bool farther : {false, true})
       for (double lateral : {0.0, 0.02, -0.02, 0.04, -0.04}) {
         const geom::Pose T = presentation(driver, lateral, farther);
-        places.push_back({T, presentationClearance(driver, T, expected)});
+        places.push_back({T, presentationClearance(driver, T, expected), lateral, farther});
       }
     std::stable_sort(places.begin(), places.end(), [&](const Place& a, const Place& b) {
       const bool ca = a.clearance >= opt.present_clearance, cb = b.clearance >= opt.present_clearance;
@@ -636,9 +638,26 @@ struct Executor::Impl {
       }
       ++visited;
       ++shown;
-      if (near_expected)
-        if (auto T = detectGrip(driver, expected, after_primitive, &opt.grip_box)) return T;
-      if (auto T = detectGrip(driver, expected, after_primitive)) return T;
+      std::optional<geom::Pose> T;
+      if (near_expected) T = detectGrip(driver, expected, after_primitive, &opt.grip_box);
+      if (!T) T = detectGrip(driver, expected, after_primitive);
+      if (!T) continue;
+      if (!opt.present_second_view) return T;
+      // The same place with the needle's plane turned present_second_tilt towards face-on:
+      // what the detector gets wrong from one view (the in-plane angle above all) is in part
+      // that view's own. The second search is confined about the first view's grip; the mean
+      // of the two is kept, the first alone when the second view is not had.
+      std::optional<geom::Pose> T2;
+      try {
+        transitToTool(driver, presentation(driver, places[k].lateral, places[k].farther, opt.present_second_tilt),
+                      nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, driver == kB);
+        T2 = detectGrip(driver, *T, after_primitive, &opt.grip_box);
+      } catch (const AttemptFailed& f) {
+        if (f.failure != ExecFailure::Unreachable && f.failure != ExecFailure::TrackingLost &&
+            f.failure != ExecFailure::ServoNotConverged)
+          throw;
+      }
+      return T2 ? geom::interpolate(*T, *T2, 0.5) : T;
     }
     return std::nullopt;
   }

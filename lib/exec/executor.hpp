@@ -83,7 +83,9 @@ struct ExecOptions {
   // Frames whose detections are combined (median). The grip before P1 sets the needle's
   // height at the wire (the stitch size changes by ~4 mm per mm of it); design A, seed 7:
   // 3 frames 14 / 18 sewn, stitch 4.01 +- 0.53 mm; 8 frames 16 / 18, 3.90 +- 0.48 mm.
-  int needle_frames = 8;
+  // The in-plane grip angle's error over those 18 stitches (one view) goes as
+  // sqrt(2.6^2 + 11.7^2 / frames) deg: 4.9 deg sd at 8 frames, 3.5 at 24, 3.2 at 40.
+  int needle_frames = 24;
   // Half-widths of the needle search about an expected grip: a grasp's prediction is off by
   // the hand-over's slip and the error of what the grasp was aimed at (in the simulated cell
   // 3-17 deg, 0.2-1.2 mm); the detector's wide range holds false optima 30-60 deg away.
@@ -122,6 +124,13 @@ struct ExecOptions {
   double present_lift = 0.03;             // m towards the camera from the sewing pose
   double present_offset = 0.03;           // m sideways from the sewing pose, towards the arm
   double present_clearance = 25;          // px between the needle and the mandrel or the other driver
+  // A second look at the needle from the same place with the jaws tilted by this much
+  // (the needle's plane nearer face-on), the grip the mean of the two views' (design A,
+  // seed 7, 18 stitches, 24 frames per view: in-plane grip error 3.5 -> 2.6 deg sd, the
+  // grip's error along the slot normal 0.037 +- 0.044 -> 0.002 +- 0.041 mm; the same second
+  // look from the next place instead: 3.8 deg).
+  bool present_second_view = true;
+  double present_second_tilt = -0.2;      // rad
   vision::JawModel jaws;
   CellVisionOptions vision;
 };
