@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -80,11 +81,14 @@ struct Baseline {
   std::vector<Phase> phases;
   std::string out;
   std::string observations;  // the trace's camera frames (t_exposure, t, phase, arm, ...)
-  // The cell-clock time of the first camera frame in which `arm` was seen during `phase`.
-  double firstSeen(const std::string& phase, char arm) const {
+  // The spans of cell-clock time in which `arm` was seen during `phase`, split where no
+  // frame saw it for more than `gap` s (a joint-space transit fetches no frames).
+  std::vector<std::pair<double, double>> seenSpans(const std::string& phase, char arm, double gap = 0.25) const {
     std::ifstream in(observations);
     std::string line;
     std::getline(in, line);  // header
+    std::vector<std::pair<double, double>> spans;
+    double last_exposure = -INFINITY;
     while (std::getline(in, line)) {
       std::stringstream ss(line);
       std::string te, t, ph, a;
@@ -92,10 +96,17 @@ struct Baseline {
       std::getline(ss, t, ',');
       std::getline(ss, ph, ',');
       std::getline(ss, a, ',');
-      if (ph == phase && a[0] == arm) return std::stod(t);
+      if (ph != phase || a[0] != arm) continue;
+      if (std::stod(te) - last_exposure > gap) spans.push_back({std::stod(t), std::stod(t)});
+      spans.back().second = std::stod(t);
+      last_exposure = std::stod(te);
     }
-    throw std::runtime_error("the fault-free run never saw arm " + std::string(1, arm) + " in " + phase);
+    if (spans.empty())
+      throw std::runtime_error("the fault-free run never saw arm " + std::string(1, arm) + " in " + phase);
+    return spans;
   }
+  // The cell-clock time of the first camera frame in which `arm` was seen during `phase`.
+  double firstSeen(const std::string& phase, char arm) const { return seenSpans(phase, arm).front().first; }
   // The first execution of `phase` in stitch `stitch` (in its first attempt that has one).
   Phase find(int stitch, const std::string& phase) const {
     const auto& attempts = journal.stitches.at(stitch).attempts;
@@ -413,6 +424,43 @@ TEST(RunFaults, AdaptorLostDuringTheLiftBeforeP1IsNotAFailure) {
   EXPECT_EQ(at[0].failure, ExecFailure::None) << at[0].message;
   EXPECT_TRUE(at[0].completed);
   EXPECT_GT(at[0].t_end, lift + 1.5);
+}
+
+// Before P1 driver A shows the needle from two views (the second tilted nearer face-on) and
+// sews with the mean of the two grips: the fault-free run detects it in both.
+TEST(RunFaults, TheNeedleIsDetectedFromTwoViewsBeforeP1) {
+  const Baseline& base = fullBaseline();
+  const auto& at = base.journal.stitches.at(0).attempts.at(0);
+  int found = 0;
+  for (const auto& g : at.grips)
+    if (g.driver == 'A' && g.after_primitive == 0 && g.found) ++found;
+  EXPECT_EQ(found, 2);
+  // Lift, first view, second view: A seen in three spans before P1.
+  EXPECT_GE(base.seenSpans("needle in A before P1", 'A').size(), 3u);
+}
+
+// Driver A's markers hidden from the second view's arrival for 1.2 s: the settle there loses
+// A, and the attempt goes on with the first view's grip.
+TEST(RunFaults, ASecondViewThatLosesTheAdaptorFallsBackOnTheFirst) {
+  const Baseline& base = fullBaseline();
+  ASSERT_EQ(base.journal.stitches.at(0).attempts.at(0).failure, ExecFailure::None);
+  const auto spans = base.seenSpans("needle in A before P1", 'A');
+  ASSERT_GE(spans.size(), 3u);
+  const double second = spans[2].first;
+  const FaultRun f = runWithFaults(
+      "second_view_occlusion",
+      "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(second - 0.05, second + 1.2) + "}]", kFull, 1);
+  expectCompleted(f);
+  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
+  ASSERT_EQ(j.stitches.size(), 1u);
+  const auto& at = j.stitches[0].attempts;
+  ASSERT_FALSE(at.empty());
+  EXPECT_EQ(at[0].failure, ExecFailure::None) << at[0].message;
+  EXPECT_TRUE(at[0].completed);
+  int found = 0;
+  for (const auto& g : at[0].grips)
+    if (g.driver == 'A' && g.after_primitive == 0 && g.found) ++found;
+  EXPECT_EQ(found, 1);
 }
 
 }  // namespace
