@@ -642,11 +642,14 @@ struct Executor::Impl {
       if (near_expected) T = detectGrip(driver, expected, after_primitive, &opt.grip_box);
       if (!T) T = detectGrip(driver, expected, after_primitive);
       if (!T) continue;
-      if (!opt.present_second_view) return T;
-      // The same place with the needle's plane turned present_second_tilt towards face-on:
-      // what the detector gets wrong from one view (the in-plane angle above all) is in part
-      // that view's own. The second search is confined about the first view's grip; the mean
-      // of the two is kept, the first alone when the second view is not had.
+      // A before P1 (the needle free of the fabric): the same place again with the needle's
+      // plane turned present_second_tilt towards face-on: what the detector gets wrong from
+      // one view (the in-plane angle above all) is in part that view's own. The second
+      // search is confined about the first view's grip; the mean of the two is kept, the
+      // first alone when the second view is not had. Not B after P3: the thread runs through
+      // the fabric to its needle, and the tilted jaws swung it into the mandrel (10 of 36
+      // stitches of design D ended with the thread held at the pull).
+      if (!opt.present_second_view || driver != kA || after_primitive != 0) return T;
       std::optional<geom::Pose> T2;
       try {
         transitToTool(driver, presentation(driver, places[k].lateral, places[k].farther, opt.present_second_tilt),

@@ -124,11 +124,11 @@ struct ExecOptions {
   double present_lift = 0.03;             // m towards the camera from the sewing pose
   double present_offset = 0.03;           // m sideways from the sewing pose, towards the arm
   double present_clearance = 25;          // px between the needle and the mandrel or the other driver
-  // A second look at the needle from the same place with the jaws tilted by this much
-  // (the needle's plane nearer face-on), the grip the mean of the two views' (design A,
-  // seed 7, 18 stitches, 24 frames per view: in-plane grip error 3.5 -> 2.6 deg sd, the
-  // grip's error along the slot normal 0.037 +- 0.044 -> 0.002 +- 0.041 mm; the same second
-  // look from the next place instead: 3.8 deg).
+  // Driver A before P1: a second look at the needle from the same place with the jaws
+  // tilted by this much (the needle's plane nearer face-on), the grip the mean of the two
+  // views' (design A, seed 7, 18 stitches, 24 frames per view: in-plane grip error 3.5 ->
+  // 2.6 deg sd, the grip's error along the slot normal 0.037 +- 0.044 -> 0.002 +- 0.041 mm;
+  // the same second look from the next place instead: 3.8 deg).
   bool present_second_view = true;
   double present_second_tilt = -0.2;      // rad
   vision::JawModel jaws;

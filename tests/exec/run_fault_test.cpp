@@ -140,6 +140,12 @@ const Baseline& fullBaseline() {
   return b;
 }
 
+// One stitch sewn in full mode (the whole cycle, no fault).
+const Baseline& sewBaseline() {
+  static const Baseline b = baseline("baseline_sew", "", 1);
+  return b;
+}
+
 std::string window(double from, double until) { return "[" + std::to_string(from) + ", " + std::to_string(until) + "]"; }
 
 struct FaultRun {
@@ -405,6 +411,29 @@ TEST(RunFaults, OccludedMarkersLoseTrackingAndStopTheRun) {
   expectResumes(f, kReplay);
 }
 
+// A one-stitch fault run of the puncture task that completed, the fault ending no attempt:
+// its first attempt (empty when none was journaled).
+AttemptRecord expectFirstAttemptCompleted(const FaultRun& f, const Baseline& base) {
+  expectCompleted(f);
+  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
+  if (j.stitches.size() != 1 || j.stitches[0].attempts.empty()) {
+    ADD_FAILURE() << "no attempt journaled";
+    return {};
+  }
+  const AttemptRecord& a = j.stitches[0].attempts[0];
+  EXPECT_EQ(a.failure, ExecFailure::None) << a.message;
+  EXPECT_TRUE(a.completed);
+  return a;
+}
+
+// The needle detections of `driver` after primitive `after_primitive` that found it.
+int gripsFound(const AttemptRecord& a, char driver, int after_primitive) {
+  int n = 0;
+  for (const auto& g : a.grips)
+    if (g.driver == driver && g.after_primitive == after_primitive && g.found) ++n;
+  return n;
+}
+
 // Driver A's markers hidden for 1.5 s from the start of its lift before P1 (the needle is
 // clear of the fabric there): the lift stops where A was last seen and the attempt goes on
 // to the presentation (a joint-space transit) and P1, as a grazing view of the adaptor
@@ -416,27 +445,25 @@ TEST(RunFaults, AdaptorLostDuringTheLiftBeforeP1IsNotAFailure) {
   const FaultRun f = runWithFaults(
       "lift_occlusion", "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(lift, lift + 1.5) + "}]", kFull,
       1);
-  expectCompleted(f);
-  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
-  ASSERT_EQ(j.stitches.size(), 1u);
-  const auto& at = j.stitches[0].attempts;
-  ASSERT_FALSE(at.empty());
-  EXPECT_EQ(at[0].failure, ExecFailure::None) << at[0].message;
-  EXPECT_TRUE(at[0].completed);
-  EXPECT_GT(at[0].t_end, lift + 1.5);
+  EXPECT_GT(expectFirstAttemptCompleted(f, base).t_end, lift + 1.5);
 }
 
 // Before P1 driver A shows the needle from two views (the second tilted nearer face-on) and
 // sews with the mean of the two grips: the fault-free run detects it in both.
 TEST(RunFaults, TheNeedleIsDetectedFromTwoViewsBeforeP1) {
   const Baseline& base = fullBaseline();
-  const auto& at = base.journal.stitches.at(0).attempts.at(0);
-  int found = 0;
-  for (const auto& g : at.grips)
-    if (g.driver == 'A' && g.after_primitive == 0 && g.found) ++found;
-  EXPECT_EQ(found, 2);
+  EXPECT_EQ(gripsFound(base.journal.stitches.at(0).attempts.at(0), 'A', 0), 2);
   // Lift, first view, second view: A seen in three spans before P1.
   EXPECT_GE(base.seenSpans("needle in A before P1", 'A').size(), 3u);
+}
+
+// Only A before P1 takes the second view: B after P3 holds the needle with the thread
+// through the fabric, and the tilted jaws swung it into the mandrel (the thread then held
+// at the pull).
+TEST(RunFaults, BShowsTheNeedleAfterP3FromOneView) {
+  const auto& a = sewBaseline().journal.stitches.at(0).attempts.at(0);
+  EXPECT_EQ(gripsFound(a, 'A', 0), 2);
+  EXPECT_EQ(gripsFound(a, 'B', 3), 1);
 }
 
 // Driver A's markers hidden from the second view's arrival for 1.2 s: the settle there loses
@@ -450,17 +477,7 @@ TEST(RunFaults, ASecondViewThatLosesTheAdaptorFallsBackOnTheFirst) {
   const FaultRun f = runWithFaults(
       "second_view_occlusion",
       "occlusions: [{markers: [10, 11, 12, 13, 14], window: " + window(second - 0.05, second + 1.2) + "}]", kFull, 1);
-  expectCompleted(f);
-  const Journal j = expectJournalIntact(f, base, 1, 0, 0);
-  ASSERT_EQ(j.stitches.size(), 1u);
-  const auto& at = j.stitches[0].attempts;
-  ASSERT_FALSE(at.empty());
-  EXPECT_EQ(at[0].failure, ExecFailure::None) << at[0].message;
-  EXPECT_TRUE(at[0].completed);
-  int found = 0;
-  for (const auto& g : at[0].grips)
-    if (g.driver == 'A' && g.after_primitive == 0 && g.found) ++found;
-  EXPECT_EQ(found, 1);
+  EXPECT_EQ(gripsFound(expectFirstAttemptCompleted(f, base), 'A', 0), 1);
 }
 
 }  // namespace
