@@ -77,9 +77,10 @@ struct CompileOptions {
   // along the normal (the camera's depth axis at the sewing pose) is ~0.2 mm sd, while on
   // the deep side the needle has the whole 10 mm slot. Each 0.1 mm deeper gives ~0.09 mm
   // more wire clearance and a ~0.33 mm longer stitch (a half-circle 8 mm needle). README,
-  // "Where it stands", has the measured trade-off: 0.08 mm while the needle's detected grip
-  // put it ~0.035 mm shallower than meant; 0.05 mm once the second view removed that.
-  double depth_margin = 0.05e-3;                    // m, >= 0
+  // "Where it stands", has the measured trade-off (with the two-view grip, designs A and C
+  // at seed 8: 0.05 mm 29 / 36 sewn, 5 touching; 0.08 mm 33 / 36, 1 touching; stitch 4.15
+  // and 4.10 mm).
+  double depth_margin = 0.08e-3;                    // m, >= 0
   double tension_max_travel = 0.12;                 // m (beyond the thread's slack)
   double tension_speed = 0.01;                      // m/s
   double tension_force_limit_factor = 5.0;          // force_limit = min(range, factor * threshold)
