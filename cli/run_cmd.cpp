@@ -311,7 +311,7 @@ Run addRunCommand(CLI::App& app) {
       info.seed = a->seed;
       info.status = exec::toString(summary.status);
       info.message = summary.message;
-      info.demonstrated_stitch_size = 0.0041;
+      info.demonstrated_stitch_size = prog.demonstrated_stitch.size;
       const std::filesystem::path dir(a->report);
       AtomicFiles files;
       files.add((dir / "report.yaml").string(), exec::reportYaml(info, all));

@@ -8,6 +8,7 @@ add_library(stentsew_demo
   segmentation.cpp
   primitive_frames.cpp
   dtw.cpp
-  synthesiser.cpp)
+  synthesiser.cpp
+  demonstrated_stitch.cpp)
 target_include_directories(stentsew_demo PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(stentsew_demo PUBLIC stentsew_geom stentsew_vision PRIVATE yaml-cpp fmt::fmt)

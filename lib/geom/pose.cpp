@@ -1,5 +1,7 @@
 #include "geom/pose.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -80,5 +82,19 @@ Eigen::Matrix3d frameFromZX(const Eigen::Vector3d& z, const Eigen::Vector3d& x_h
 }
 
 bool isFinite(const Pose& T) { return T.matrix().allFinite(); }
+
+Pose meanPose(const std::vector<Pose>& poses) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  for (const auto& T : poses) {
+    p += T.translation();
+    const Eigen::Vector4d q = quaternionWxyz(T.linear());
+    M += q * q.transpose();
+  }
+  p /= static_cast<double>(poses.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
+  const Eigen::Vector4d q = es.eigenvectors().col(3);
+  return poseFromPQ(p, q / q.norm());
+}
 
 }  // namespace stentsew::geom

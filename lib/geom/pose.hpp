@@ -3,6 +3,7 @@
 // (the paper's ^aT_b), so T_a_c = T_a_b * T_b_c. Translations in metres.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace stentsew::geom {
 
@@ -34,6 +35,10 @@ Pose interpolate(const Pose& T_0, const Pose& T_1, double s);
 // Right-handed frame from z and an approximate x (made orthogonal to z).
 // Precondition: z and x_hint not parallel.
 Eigen::Matrix3d frameFromZX(const Eigen::Vector3d& z, const Eigen::Vector3d& x_hint);
+
+// Mean of rigid poses: the mean translation and the chordal L2 mean rotation (dominant
+// eigenvector of sum q q^T over the unit quaternions). Precondition: not empty.
+Pose meanPose(const std::vector<Pose>& poses);
 
 bool isFinite(const Pose& T);
 

@@ -31,20 +31,6 @@ const char* anchorOf(const std::string& frame) {
 
 }  // namespace
 
-geom::Pose meanPose(const std::vector<geom::Pose>& poses) {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-  for (const auto& T : poses) {
-    p += T.translation();
-    const Eigen::Vector4d q = geom::quaternionWxyz(T.linear());
-    M += q * q.transpose();
-  }
-  p /= static_cast<double>(poses.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
-  const Eigen::Vector4d q = es.eigenvectors().col(3);
-  return geom::poseFromPQ(p, q / q.norm());
-}
-
 const char* toString(RecoveryPolicy::OnFailure f) {
   return f == RecoveryPolicy::OnFailure::Skip ? "skip" : "abort";
 }
@@ -154,7 +140,13 @@ CompileResult compileProgram(const CompileInputs& in, const CompileOptions& opt)
                                  1e3 * e.translation, e.rotation * kDeg, cell_file, 1e3 * opt.demo_slot_position,
                                  opt.demo_slot_rotation * kDeg));
   }
-  prog.T_c_s0_demo = meanPose(in.demos.T_c_s0);
+  prog.T_c_s0_demo = geom::meanPose(in.demos.T_c_s0);
+  const demo::DemonstratedStitch& ds = in.demos.stitch;
+  if (ds.found > 0) {
+    prog.demonstrated_stitch = {ds.size_mean, ds.size_sd, ds.found};
+  }
+  for (const demo::TrialStitch& t : ds.trials)
+    if (!t.found) warnings.push_back(fmt::format("{}: no stitch measured ({})", t.trial, t.message));
   {
     const geom::PoseError e = geom::poseError(prog.T_c_s0_demo, prog.cell.T_c_sew);
     prog.demo_slot_position_error = e.translation;

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "cell/cell_config.hpp"
+#include "demo/demonstrated_stitch.hpp"
 #include "learn/primitive.hpp"
 #include "plan/plan_file.hpp"
 #include "program/program.hpp"
@@ -44,6 +45,7 @@ struct DemoSlotPoses {
   std::vector<std::string> trials;       // file names, for messages
   std::vector<geom::Pose> T_c_s0;        // per trial: T_c_m (first sample) * T_m_s0
   vision::NeedleModel needle;            // the demonstrations' needle (meta.yaml)
+  demo::DemonstratedStitch stitch;       // the stitch each trial sewed (demo/demonstrated_stitch.hpp)
 };
 
 struct CompileInputs {
@@ -107,9 +109,5 @@ std::string expectedFrame(int primitive);
 std::vector<GripperEvent> tableIGripperEvents();
 
 const char* toString(CompileResult::Status s);
-
-// Mean of rigid poses: the mean translation and the chordal L2 mean rotation (dominant
-// eigenvector of sum q q^T over the unit quaternions). Precondition: not empty.
-geom::Pose meanPose(const std::vector<geom::Pose>& poses);
 
 }  // namespace stentsew::program

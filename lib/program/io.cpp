@@ -155,8 +155,8 @@ double positive(const YamlView& v, double hi) {
 
 Program readProgramView(const YamlView& top) {
   top.requireHeader("program", 1);
-  top.allowKeys({"units", "sources", "sewing_pose", "T_d_n_nominal", "joint_margin", "cycle", "tolerances",
-                 "recovery", "reach", "stitches"});
+  top.allowKeys({"units", "sources", "sewing_pose", "T_d_n_nominal", "joint_margin", "demonstrated_stitch", "cycle",
+                 "tolerances", "recovery", "reach", "stitches"});
   Program p;
   if (top["units"].asString() != "SI (m, rad, s, N)") top["units"].fail("expected 'SI (m, rad, s, N)'");
   const YamlView src = top["sources"];
@@ -177,6 +177,15 @@ Program readProgramView(const YamlView& top) {
   p.demo_slot_rotation_error = dev[1];
   p.T_d_n_nominal = top["T_d_n_nominal"].asPose();
   p.joint_margin = top["joint_margin"].asDouble(0, M_PI / 4);
+  if (top.has("demonstrated_stitch")) {
+    const YamlView ds = top["demonstrated_stitch"];
+    ds.allowKeys({"size", "sd", "trials"});
+    p.demonstrated_stitch.size = ds["size"].asDouble(1e-4, 0.05);
+    p.demonstrated_stitch.sd = ds["sd"].asDouble(0, 0.05);
+    const double n = ds["trials"].asDouble(1, 1e6);
+    if (n != std::floor(n)) ds["trials"].fail("expected an integer");
+    p.demonstrated_stitch.trials = static_cast<int>(n);
+  }
 
   const YamlView cy = top["cycle"];
   cy.allowKeys({"duration_demo", "duration", "initial_state", "primitives", "gripper_events", "tension", "depth_margin"});
@@ -359,6 +368,7 @@ DemoSlotPoses loadDemoSlotPoses(const learn::PrimitiveSet& set, const std::strin
   DemoSlotPoses d;
   d.dir = dir;
   d.needle = meta.needle;
+  std::vector<demo::Trial> trials;
   for (std::size_t i = 0; i < set.trials.size(); ++i) {
     const std::string file = (fs::path(dir) / set.trials[i].file).string();
     if (!fs::exists(file))
@@ -373,8 +383,10 @@ DemoSlotPoses loadDemoSlotPoses(const learn::PrimitiveSet& set, const std::strin
     if (trial.size() == 0) throw InputError(file, "", "no samples");
     d.trials.push_back(set.trials[i].file);
     // The mandrel is static during a recording: its mean pose over the trial.
-    d.T_c_s0.push_back(meanPose(trial.T_c_m) * meta.T_m_s0);
+    d.T_c_s0.push_back(geom::meanPose(trial.T_c_m) * meta.T_m_s0);
+    trials.push_back(std::move(trial));
   }
+  d.stitch = demo::measureDemonstratedStitch(trials, meta);
   return d;
 }
 
@@ -430,6 +442,10 @@ std::string programToYaml(const Program& p) {
   out << YAML::Key << "T_d_n_nominal" << YAML::Value;
   geom::emitPose(out, p.T_d_n_nominal);
   out << YAML::Key << "joint_margin" << YAML::Value << p.joint_margin;
+  if (p.demonstrated_stitch.trials > 0)
+    out << YAML::Key << "demonstrated_stitch" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "size"
+        << YAML::Value << p.demonstrated_stitch.size << YAML::Key << "sd" << YAML::Value << p.demonstrated_stitch.sd
+        << YAML::Key << "trials" << YAML::Value << p.demonstrated_stitch.trials << YAML::EndMap;
 
   out << YAML::Key << "cycle" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "duration_demo" << YAML::Value << p.cycle_duration_demo;
@@ -587,6 +603,10 @@ void printCompileSummary(std::ostream& os, const Program& p) {
                       r.duration_demo, r.duration, r.size());
   os << fmt::format("demonstration slot {:.2f} mm, {:.2f} deg from the sewing pose\n", 1e3 * p.demo_slot_position_error,
                     p.demo_slot_rotation_error * kDeg);
+  if (p.demonstrated_stitch.trials > 0)
+    os << fmt::format("demonstrated stitch {:.2f} +- {:.2f} mm ({} trials){}\n", 1e3 * p.demonstrated_stitch.size,
+                      1e3 * p.demonstrated_stitch.sd, p.demonstrated_stitch.trials,
+                      p.depth_margin > 0 ? fmt::format("; P1-P3 {:.2f} mm deeper", 1e3 * p.depth_margin) : "");
   for (const auto& r : p.reach)
     os << fmt::format("arm {}: least joint-limit margin {:.1f} deg ({} at {} step {}; required {:.1f} deg)\n", r.arm,
                       r.min_margin * kDeg, r.joint, r.primitive == 0 ? std::string("tension pull") : fmt::format("P{}", r.primitive),

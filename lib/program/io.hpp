@@ -11,6 +11,7 @@
 //   sewing_pose: {T_c_sew, T_c_s0_demo, demo_deviation: [m, rad]}
 //   T_d_n_nominal: pose            # the nominal grip (needle in the jaw frame)
 //   joint_margin: rad
+//   demonstrated_stitch: {size: m, sd: m, trials: N}   # optional: the stitch the trials sewed
 //   cycle:                         # executed by every stitch with s0 -> its slot (program.hpp)
 //     duration_demo: s             # sum of the demonstrated durations
 //     duration: s                  # after R

@@ -154,6 +154,13 @@ struct Program {
   // How far compile lowered the slot-anchored references (P1-P3) along -z_s below the
   // demonstrated mean (CompileOptions::depth_margin); they include it. 0 when absent.
   double depth_margin = 0;  // m
+  // The stitch the demonstrations sewed (demo/demonstrated_stitch.hpp), the size the sewn
+  // stitches are compared with: mean and sd over the `trials` where it was found (m);
+  // trials = 0 when unknown (none found, or a file without the key).
+  struct DemonstratedStitch {
+    double size = 0, sd = 0;
+    int trials = 0;
+  } demonstrated_stitch;
   std::vector<Stitch> stitches;    // in sewing order
 };
 

@@ -5,6 +5,7 @@ stentsew_add_test(demo_test
   primitive_frames_test.cpp
   dtw_test.cpp
   synthesiser_test.cpp
+  demonstrated_stitch_test.cpp
   LIBS stentsew_demo fmt::fmt)
 # The synth-demos command and the shipped demonstration set (runs build/stentsew).
 stentsew_add_test(demo_cli_test synth_demos_cmd_test.cpp LIBS stentsew_demo)

@@ -44,6 +44,12 @@ TEST(RunCli, ReplayWritesJournalAndReportAndResumes) {
   const YAML::Node rep = YAML::LoadFile(dir + "/report.yaml");
   EXPECT_EQ(rep["stentsew"].as<std::string>(), "report/1");
   EXPECT_EQ(rep["mode"].as<std::string>(), "replay");
+  // The demonstrated stitch size is the program's, measured by compile from the trials.
+  const YAML::Node prog = YAML::LoadFile(f.program);
+  ASSERT_TRUE(prog["demonstrated_stitch"].IsDefined());
+  const double demonstrated = prog["demonstrated_stitch"]["size"].as<double>();
+  EXPECT_NEAR(rep["totals"]["demonstrated_stitch_size"].as<double>(), demonstrated, 1e-9);
+  EXPECT_NEAR(demonstrated, 0.0041, 0.3e-3);  // the shipped demos were synthesised with 4.1 mm
   int attempts = 0;
   for (const auto& s : j.stitches) attempts += static_cast<int>(s.attempts.size());
   EXPECT_EQ(static_cast<int>(rep["attempts"].size()), attempts);

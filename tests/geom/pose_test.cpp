@@ -88,6 +88,29 @@ TEST(Pose, RunningMeanOfSlightlyNonOrthonormalRotationsStaysARotation) {
   EXPECT_LT(poseError(mean, T).rotation, 1e-3);
 }
 
+// Perturbations in +-pairs about a pose average back to it; the mean is left-invariant
+// (mean(T * X_i) = T * mean(X_i)); a quaternion's sign does not matter.
+TEST(Pose, MeanOfSymmetricPerturbationsIsTheCentre) {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> n(0, 0.2);
+  for (int k = 0; k < 50; ++k) {
+    const Pose C = randomPose(rng, 1.0);
+    std::vector<Pose> poses;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d w(n(rng), n(rng), n(rng)), p(n(rng), n(rng), n(rng));
+      poses.push_back(C * makePose(Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix(), p));
+      poses.push_back(C * makePose(Eigen::AngleAxisd(-w.norm(), w.normalized()).toRotationMatrix(), -p));
+    }
+    const Pose M = meanPose(poses);
+    EXPECT_TRUE(posesNear(M, C, 1e-12, 1e-9));
+    const Pose T = randomPose(rng, 1.0);
+    std::vector<Pose> moved;
+    for (const Pose& P : poses) moved.push_back(T * P);
+    EXPECT_NEAR((meanPose(moved).linear() - (T * M).linear()).norm(), 0, 1e-9);
+  }
+  EXPECT_TRUE(posesNear(meanPose({Pose::Identity()}), Pose::Identity(), 1e-15, 1e-15));
+}
+
 TEST(Pose, FrameFromZXIsRightHanded) {
   const Eigen::Matrix3d R = frameFromZX({0, 0, 2}, {1, 0, 1});
   EXPECT_TRUE(testing::isRotation(R));

@@ -227,6 +227,35 @@ TEST(Compile, DemonstrationSlotPoseMustMatchTheSewingPose) {
   }
 }
 
+// The stitch the trials sewed (the synthesiser's 4.1 mm, moved by its per-trial offsets
+// and the recording noise); a trial whose needle never reaches the fabric is left out with
+// a warning naming it.
+TEST(Compile, DemonstratedStitchIsMeasuredFromTheTrials) {
+  const Fixture& f = fixture();
+  const CompileResult r = compileProgram(f.inputs);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const demo::SynthOptions synth_options;
+  EXPECT_EQ(r.program.demonstrated_stitch.trials, static_cast<int>(f.synth.set.trials.size()));
+  EXPECT_NEAR(r.program.demonstrated_stitch.size, synth_options.stitch_length, 0.3e-3);
+  EXPECT_GT(r.program.demonstrated_stitch.sd, 0);
+  for (const auto& w : r.warnings) EXPECT_EQ(w.find("no stitch"), std::string::npos) << w;
+
+  demo::SynthResult lifted = f.synth;
+  demo::Trial& t = lifted.set.trials[1];
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const Eigen::Vector3d normal_c = (t.T_c_m[i] * lifted.set.meta.T_m_s0).linear().col(2);
+    t.T_c_n[i].translation() += 0.005 * normal_c;  // 5 mm above: it never goes in
+  }
+  const std::string dir = testing::tempDir("program_demo_lifted");
+  testing::writeDemosAndPrimitives(lifted, dir);
+  const CompileResult l = compileProgram(loadCompileInputs(f.dir + "/A.plan.yaml", dir + "/primitives.yaml", f.cell_file));
+  ASSERT_TRUE(l.ok()) << l.message;
+  EXPECT_EQ(l.program.demonstrated_stitch.trials, static_cast<int>(f.synth.set.trials.size()) - 1);
+  bool warned = false;
+  for (const auto& w : l.warnings) warned = warned || (w.find("trial-02.csv: no stitch measured") != std::string::npos);
+  EXPECT_TRUE(warned);
+}
+
 TEST(Compile, PlanForAnotherCellNeedsForceAndMustStillAgree) {
   const Fixture& f = fixture();
   CompileInputs in = f.inputs;

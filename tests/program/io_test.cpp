@@ -65,6 +65,10 @@ TEST(ProgramIo, RoundTripKeepsEveryField) {
   EXPECT_GT(a.depth_margin, 0);
   EXPECT_NEAR(b.depth_margin, a.depth_margin, 1e-15);
   EXPECT_NEAR(b.tolerances.needle_slide, a.tolerances.needle_slide, 1e-11);
+  ASSERT_GT(a.demonstrated_stitch.trials, 0);
+  EXPECT_EQ(b.demonstrated_stitch.trials, a.demonstrated_stitch.trials);
+  EXPECT_NEAR(b.demonstrated_stitch.size, a.demonstrated_stitch.size, 1e-12);
+  EXPECT_NEAR(b.demonstrated_stitch.sd, a.demonstrated_stitch.sd, 1e-12);
 }
 
 // A program written before needle_slide existed: the slide counts towards needle_rotation.
@@ -74,12 +78,15 @@ TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
   YAML::Node n = YAML::Load(programToYaml(small));
   n["tolerances"].remove("needle_slide");
   n["cycle"].remove("depth_margin");
+  n.remove("demonstrated_stitch");
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << n;
   const Program old = parseProgram(e.c_str(), "old.yaml");
   EXPECT_EQ(old.tolerances.needle_slide, 0.0);
   EXPECT_EQ(old.depth_margin, 0.0);
+  EXPECT_EQ(old.demonstrated_stitch.trials, 0);  // unknown: the report leaves it out
+  EXPECT_EQ(programToYaml(old).find("demonstrated_stitch"), std::string::npos);
 }
 
 // Each kind of bad input: the error names the file and the key path.
@@ -129,6 +136,9 @@ TEST(ProgramIo, RejectsBadPrograms) {
   expectError([](YAML::Node& n) { n["tolerances"]["servo_position"] = 0.0; }, "tolerances.servo_position");
   expectError([](YAML::Node& n) { n["tolerances"]["needle_slide"] = -0.1; }, "tolerances.needle_slide");
   expectError([](YAML::Node& n) { n["cycle"]["depth_margin"] = 0.01; }, "cycle.depth_margin");
+  expectError([](YAML::Node& n) { n["demonstrated_stitch"]["size"] = -0.004; }, "demonstrated_stitch.size");
+  expectError([](YAML::Node& n) { n["demonstrated_stitch"]["trials"] = 2.5; }, "demonstrated_stitch.trials");
+  expectError([](YAML::Node& n) { n["demonstrated_stitch"]["mean"] = 0.004; }, "demonstrated_stitch.mean");
   expectError([](YAML::Node& n) { n["recovery"]["on_failure"] = "retry"; }, "recovery.on_failure");
   expectError([](YAML::Node& n) { n["recovery"]["retries"] = -1; }, "recovery.retries");
   expectError([](YAML::Node& n) { n["stitches"][1]["index"] = 5; }, "stitches[1].index");
