@@ -218,7 +218,7 @@ struct Executor::Impl {
       if (!T_r_ee_seen[i]) continue;
       // The frame's own estimate: the filter's, at the exposure time, lags in every
       // acceleration of the arm; E's running mean does the smoothing.
-      corr[i].addObservation(opt.correction_from_filter ? b.T_c_b : b.T_c_b_frame, *T_r_ee_seen[i], T_ee_body[i],
+      corr[i].addObservation(b.T_c_b_frame, *T_r_ee_seen[i], T_ee_body[i],
                              T_ee_body[i].inverse() * T_ee_tool[i]);
     }
   }
@@ -621,14 +621,17 @@ struct Executor::Impl {
       const bool ca = a.clearance >= opt.present_clearance, cb = b.clearance >= opt.present_clearance;
       return ca != cb ? ca : (!ca && a.clearance > b.clearance);
     });
+    const auto showAt = [&](const geom::Pose& T_c_d) {
+      transitToTool(driver, T_c_d, nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation,
+                    driver == kB);
+    };
     // At most two places where the needle was looked for, and four reached or not (an
     // adaptor hidden or a servo that does not converge at one place: the next).
     int shown = 0, visited = 0;
     for (std::size_t k = 0; k < places.size() && shown < 2 && visited < 4; ++k) {
       const bool last = k + 1 == places.size();
       try {
-        transitToTool(driver, places[k].T_c_d, nullptr, 3 * prog.tolerances.servo_position,
-                      3 * prog.tolerances.servo_rotation, driver == kB);
+        showAt(places[k].T_c_d);
       } catch (const AttemptFailed& f) {
         if (f.failure == ExecFailure::Unreachable && !last) continue;
         ++visited;
@@ -652,8 +655,7 @@ struct Executor::Impl {
       if (!opt.present_second_view || driver != kA || after_primitive != 0) return T;
       std::optional<geom::Pose> T2;
       try {
-        transitToTool(driver, presentation(driver, places[k].lateral, places[k].farther, opt.present_second_tilt),
-                      nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, driver == kB);
+        showAt(presentation(driver, places[k].lateral, places[k].farther, opt.present_second_tilt));
         T2 = detectGrip(driver, *T, after_primitive, &opt.grip_box);
       } catch (const AttemptFailed& f) {
         if (f.failure != ExecFailure::Unreachable && f.failure != ExecFailure::TrackingLost &&

@@ -95,7 +95,6 @@ struct ExecOptions {
   // frames' samples (5 s at 20 fps). Single frames scatter by ~0.6 mm along the optical
   // axis; a floor of 0.2 (5 frames) passed that on to the tool (+-0.4 mm in depth in P1).
   double correction_min_gain = 0.01;
-  bool correction_from_filter = false;  // E from the Kalman-filtered poses (else per frame)
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
   // off, for seconds where the arm holds still) are left out of the correction: the gate is
   // at the tool (good frames scatter by ~0.5 mm in depth and 0.15 deg there). A registration
