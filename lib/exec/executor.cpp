@@ -9,6 +9,7 @@
 #include "exec/hand_eye_correction.hpp"
 #include "exec/needle_grip.hpp"
 #include "exec/settle_verdict.hpp"
+#include "exec/slot_estimate.hpp"
 #include "vision/needle_model.hpp"
 #include "robot/ik.hpp"
 #include "robot/kinematics.hpp"
@@ -109,19 +110,15 @@ struct Executor::Impl {
   // stitch to stitch; unset: the program's P1 grip.
   std::optional<geom::Pose> grip_A;
   geom::Pose grip_B = geom::Pose::Identity();  // B's expected grip since it last closed (P2)
-  // The slot as measured: from the end of the delivery on, the mean of the mandrel's poses
-  // in every frame (robot C holds still while a stitch is sewn, and the per-frame errors of
-  // the adaptor's pose are independent), so the estimate improves during the stitch.
+  // The slot as measured (slot_estimate.hpp) and as the primitives use it (the sewing pose
+  // in replay).
+  SlotEstimate slot;
   geom::Pose T_c_si = geom::Pose::Identity();
-  geom::Pose slot_T_m_s = geom::Pose::Identity();
-  geom::Pose slot_T_c_m = geom::Pose::Identity();
-  int slot_frames = 0;   // frames in the mean; -1: not measuring
   // The mandrel with its adaptor as a capsule about m's z axis (presentationClearance): over
   // the slots' and the adaptor's extent along z, radius the slots' (or the adaptor's).
   struct MandrelCapsule {
     double z_lo = 0, z_hi = 0, radius = 0;  // m
   } mandrel_capsule;
-  geom::Pose slot_delivered = geom::Pose::Identity();  // the filter's slot at the delivery's end
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
@@ -130,6 +127,8 @@ struct Executor::Impl {
       corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain, opt.correction_gate);
     T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
     T_ee_tool[kC] = cell.T_ee_m;
+    slot = SlotEstimate(T_ee_body[kC], T_ee_tool[kC],
+                        {opt.slot_gate_position, opt.slot_gate_rotation, opt.slot_rotation_from_encoders});
     const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
     MandrelCapsule& mc = mandrel_capsule;
     mc.z_lo = (T_ee_tool[kC].inverse() * T_ee_body[kC]).translation().z() - ad.length / 2;
@@ -192,20 +191,8 @@ struct Executor::Impl {
       if (obs.bodies[static_cast<int>(bodyOf(i))].found)
         if (const std::optional<Eigen::VectorXd> q = hist[i].at(f.t_exposure))
           T_r_ee_seen[i] = robot::forwardKinematics(cell.arms[i].model, *q);
-    if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found && slot_frames >= 0) {
-      // Frames whose slot is far from the delivery's (a view of the adaptor partly hidden
-      // by the drivers) are left out.
-      geom::Pose T_c_a = m.T_c_b_frame;
-      if (opt.slot_rotation_from_encoders && corr[kC].samples() > 0 && T_r_ee_seen[kC])
-        T_c_a.linear() = corr[kC].predictRotation(*T_r_ee_seen[kC], T_ee_body[kC]);
-      const geom::Pose T_c_m = T_c_a * T_ee_body[kC].inverse() * T_ee_tool[kC];
-      const geom::PoseError e = geom::poseError(T_c_m * slot_T_m_s, slot_delivered);
-      if (e.translation <= opt.slot_gate_position && e.rotation <= opt.slot_gate_rotation) {
-        ++slot_frames;
-        slot_T_c_m = slot_frames == 1 ? T_c_m : geom::interpolate(slot_T_c_m, T_c_m, 1.0 / slot_frames);
-        T_c_si = slot_T_c_m * slot_T_m_s;
-      }
-    }
+    if (const BodyObservation& m = obs.bodies[static_cast<int>(Body::Mandrel)]; m.found)
+      if (slot.add(m.T_c_b_frame, T_r_ee_seen[kC], corr[kC])) T_c_si = slot.T_c_s();
     for (int i = 0; i < 3; ++i) {
       const BodyObservation& b = obs.bodies[static_cast<int>(bodyOf(i))];
       if (!b.found) continue;
@@ -586,7 +573,7 @@ struct Executor::Impl {
       clearance = std::min(clearance, (pa + s * ab - p).norm() - r_px - needle_px);
     };
     const MandrelCapsule& mc = mandrel_capsule;
-    capsule(slot_T_c_m * Eigen::Vector3d(0, 0, mc.z_lo), slot_T_c_m * Eigen::Vector3d(0, 0, mc.z_hi), 1.1 * mc.radius);
+    capsule(slot.T_c_m() * Eigen::Vector3d(0, 0, mc.z_lo), slot.T_c_m() * Eigen::Vector3d(0, 0, mc.z_hi), 1.1 * mc.radius);
     const int other = 1 - driver;
     if (const auto T_c_b = vision->pose(bodyOf(other), now())) {
       const cell::PrismAdaptor& oa = cell.needle_drivers[other].adaptor;
@@ -734,11 +721,10 @@ struct Executor::Impl {
     const geom::Pose T_c_m_target = st.T_c_m;
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
            ExecFailure::DeliveryNotConverged, opt.delivery_soft_factor);
-    const geom::Pose T_c_m = seenOrFail(kC);
-    slot_T_m_s = st.T_m_s;
-    slot_T_c_m = T_c_m;
-    slot_frames = 0;
-    T_c_si = slot_delivered = T_c_m * st.T_m_s;
+    // C stands still: its joints now are those of the filtered pose.
+    slot.start(st.T_m_s, seenOrFail(kC) * T_ee_tool[kC].inverse() * T_ee_body[kC],
+               robot::forwardKinematics(cell.arms[kC].model, state[kC].q), corr[kC]);
+    T_c_si = slot.T_c_s();
     const geom::PoseError e = geom::poseError(T_c_si, T_c_sew());
     rec->delivery_position_error = e.translation;
     rec->delivery_rotation_error = e.rotation;
@@ -827,7 +813,7 @@ struct Executor::Impl {
     const auto& P = prog.cycle;
     // 1. Slot delivery.
     phase = "delivery";
-    slot_frames = -1;
+    slot.stop();
     deliver(st);
     if (use_vision) wait(opt.vision_warmup);
 

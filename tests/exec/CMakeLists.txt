@@ -1,4 +1,5 @@
 stentsew_add_test(exec_test arm_history_test.cpp hand_eye_correction_test.cpp needle_grip_test.cpp io_test.cpp
+  slot_estimate_test.cpp
   settle_verdict_test.cpp
   LIBS stentsew_exec stentsew_vision stentsew_geom fmt::fmt yaml-cpp)
 stentsew_add_test(run_cli_test run_cli_test.cpp LIBS stentsew_exec fmt::fmt yaml-cpp)
