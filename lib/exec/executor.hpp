@@ -110,7 +110,8 @@ struct ExecOptions {
   // adaptor's orientation as seen is off by ~0.1 deg for a whole stitch (the error depends
   // on the view), which the ~0.1 m from the adaptor to the slot turn into ~0.1 mm along
   // the slot's normal, where the needle passes under the wire; the mean over the run's
-  // poses averages the views' errors. false: the camera's orientation of the adaptor.
+  // poses averages the views' errors. false: the camera's orientation of the adaptor. The
+  // delivery's measurement and every frame's alike (exec/slot_estimate.hpp).
   bool slot_rotation_from_encoders = true;
   // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
   // then P1 reversed to withdraw the needle; nothing else.
