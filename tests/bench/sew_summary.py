@@ -42,6 +42,7 @@ print("## Sewing designs A-D (seed 7, one attempt per stitch)\n")
 print("| mode | design | attempts | success | rate | cycle done | size mean (mm) | size sd (mm) | size var (mm^2) | "
       + " | ".join(causes) + " | other | restarts |")
 print("|---|---|---|---|---|---|---|---|---|" + "---|" * (len(causes) + 2))
+demonstrated = set()  # the programs' demonstrated stitch sizes (m; compile measures them)
 for mode in modes:
     tot = {"n": 0, "s": 0, "done": 0, "sizes": [], "c": {c: 0 for c in causes}, "other": 0}
     for d in "ABCD":
@@ -52,7 +53,10 @@ for mode in modes:
         dirs = [x for x in dirs if os.path.exists(os.path.join(x, "report.yaml"))]
         if not dirs:
             continue
-        at = [a for x in dirs for a in load(os.path.join(x, "report.yaml"))["attempts"]]
+        reports = [load(os.path.join(x, "report.yaml")) for x in dirs]
+        at = [a for r in reports for a in r["attempts"]]
+        for r in reports:
+            demonstrated.add(r.get("totals", {}).get("demonstrated_stitch_size"))
         n = len(at)
         s = sum(1 for a in at if a.get("success"))
         done = sum(1 for a in at if a.get("success") and a.get("completed"))
@@ -79,4 +83,8 @@ for mode in modes:
         var = (sum((x - mean) ** 2 for x in sz) / (len(sz) - 1)) if len(sz) > 1 else float("nan")
         print(f"| **{mode}** | all | {tot['n']} | {tot['s']} | **{100 * tot['s'] / tot['n']:.0f} %** | {tot['done']} | "
               f"{mean:.2f} | {var ** 0.5:.2f} | {var:.3f} | " + " | ".join(str(tot["c"][c]) for c in causes) + f" | {tot['other']} | |")
+known = sorted(x for x in demonstrated if x)
+if known:
+    print("\nDemonstrated stitch (the programs', measured from the trials): "
+          + ", ".join(f"{1e3 * x:.2f} mm" for x in known) + ".")
 print("\nPaper: 79 % overall, stitch size 3.60 mm mean (4.10 mm demonstrated), variance 0.89 mm.")
