@@ -140,9 +140,9 @@ const Baseline& fullBaseline() {
   return b;
 }
 
-// One stitch sewn in full mode (the whole cycle, no fault).
+// Two stitches sewn in full mode (the whole cycle, no fault).
 const Baseline& sewBaseline() {
-  static const Baseline b = baseline("baseline_sew", "", 1);
+  static const Baseline b = baseline("baseline_sew", "", 2);
   return b;
 }
 
@@ -459,11 +459,16 @@ TEST(RunFaults, TheNeedleIsDetectedFromTwoViewsBeforeP1) {
 
 // Only A before P1 takes the second view: B after P3 holds the needle with the thread
 // through the fabric, and the tilted jaws swung it into the mandrel (the thread then held
-// at the pull).
+// at the pull). B's tilted pose is out of reach at design A's first slot and within reach
+// at its second (a build that lets B take the second view records two grips there).
 TEST(RunFaults, BShowsTheNeedleAfterP3FromOneView) {
-  const auto& a = sewBaseline().journal.stitches.at(0).attempts.at(0);
-  EXPECT_EQ(gripsFound(a, 'A', 0), 2);
-  EXPECT_EQ(gripsFound(a, 'B', 3), 1);
+  const Journal& j = sewBaseline().journal;
+  ASSERT_EQ(j.stitches.size(), 2u);
+  for (const auto& s : j.stitches) {
+    const auto& a = s.attempts.at(0);
+    EXPECT_EQ(gripsFound(a, 'A', 0), 2) << "stitch " << s.stitch;
+    EXPECT_EQ(gripsFound(a, 'B', 3), 1) << "stitch " << s.stitch;
+  }
 }
 
 // Driver A's markers hidden from the second view's arrival for 1.2 s: the settle there loses
