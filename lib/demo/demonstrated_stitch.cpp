@@ -23,6 +23,7 @@ TrialStitch measureTrialStitch(const Trial& trial, const DemoMeta& meta, const S
     throw std::invalid_argument("measureTrialStitch: " + trial.file + ": fewer than 2 samples");
   TrialStitch out;
   out.trial = trial.file;
+  const auto height = [R0](const Eigen::Vector3d& p_m) { return std::hypot(p_m.x(), p_m.y()) - R0; };
 
   const geom::Pose T_m_c = geom::meanPose(trial.T_c_m).inverse();
   const Eigen::Vector3d tip_n = meta.needle.tip();
@@ -30,7 +31,7 @@ TrialStitch measureTrialStitch(const Trial& trial, const DemoMeta& meta, const S
   std::vector<double> h(trial.size());
   for (std::size_t i = 0; i < trial.size(); ++i) {
     tip_m[i] = T_m_c * (trial.T_c_n[i] * tip_n);
-    h[i] = std::hypot(tip_m[i].x(), tip_m[i].y()) - R0;
+    h[i] = height(tip_m[i]);
   }
 
   // Runs under the surface, merged across short gaps above it.
@@ -74,10 +75,7 @@ TrialStitch measureTrialStitch(const Trial& trial, const DemoMeta& meta, const S
   const Eigen::Vector3d u = z.unitOrthogonal(), v = z.cross(u);
   const double r = meta.needle.radius;
   const auto on_circle = [&](double phi) { return Eigen::Vector3d(c + r * (std::cos(phi) * u + std::sin(phi) * v)); };
-  const auto height = [&](double phi) {
-    const Eigen::Vector3d p = on_circle(phi);
-    return std::hypot(p.x(), p.y()) - R0;
-  };
+  const auto circle_height = [&](double phi) { return height(on_circle(phi)); };
   // The circle's crossing nearest the tip's own crossing between samples `above` and
   // `below` (h[above] >= 0 > h[below]).
   const auto crossing = [&](std::size_t above, std::size_t below, double& t, Eigen::Vector3d& p_m) {
@@ -88,13 +86,13 @@ TrialStitch measureTrialStitch(const Trial& trial, const DemoMeta& meta, const S
     constexpr int kSteps = 200;
     constexpr double kReach = 0.6;  // rad either side of the raw crossing
     double best_phi = NAN, best_gap = INFINITY;
-    double a = phi0 - kReach, ha = height(a);
+    double a = phi0 - kReach, ha = circle_height(a);
     for (int k = 1; k <= kSteps; ++k) {
-      double b = phi0 - kReach + 2 * kReach * k / kSteps, hb = height(b);
+      double b = phi0 - kReach + 2 * kReach * k / kSteps, hb = circle_height(b);
       if ((ha < 0) != (hb < 0)) {
         double lo = a, hi = b, hlo = ha;
         for (int it = 0; it < 60; ++it) {
-          const double mid = 0.5 * (lo + hi), hm = height(mid);
+          const double mid = 0.5 * (lo + hi), hm = circle_height(mid);
           if ((hm < 0) == (hlo < 0)) lo = mid, hlo = hm;
           else hi = mid;
         }
