@@ -19,6 +19,7 @@
 #include "program/io.hpp"
 #include "sim/io.hpp"
 #include "sim/sim_cell.hpp"
+#include "sim/stitch_model.hpp"
 #include "vision/io.hpp"
 
 namespace stentsew::cli {
@@ -32,7 +33,7 @@ extern "C" void onSignal(int) { g_stop = 1; }
 class SimScorer : public exec::AttemptScorer {
  public:
   SimScorer(std::shared_ptr<sim::SimWorld> world, const program::Program& prog)
-      : world_(std::move(world)), entry_s0_(intendedEntry(prog, world_->options().needle)) {}
+      : world_(std::move(world)), prog_(prog) {}
 
   std::optional<exec::AttemptScore> score(const program::Stitch& st, double t0, double t1) override {
     const sim::StitchScore s = world_->scoreAttempt(t0, t1);
@@ -46,7 +47,7 @@ class SimScorer : public exec::AttemptScorer {
       a.entry_s = T_s_m * s.stitch.entry_m;
       a.exit_s = T_s_m * (s.stitch.exited ? s.stitch.exit_m : s.stitch.entry_m);
       a.stitch_size = s.stitch.size;
-      a.puncture_error = (a.entry_s - entry_s0_).head<2>().norm();
+      a.puncture_error = (a.entry_s - intendedEntry(st)).head<2>().norm();
       a.wire_clearance = s.stitch.wire_clearance;
       a.straddles = s.stitch.straddles;
       a.touches = s.stitch.touches;
@@ -55,19 +56,18 @@ class SimScorer : public exec::AttemptScorer {
     return a;
   }
 
-  // Where P1's reference puts the needle's tip through the surface (z_s0 = 0, going down).
-  static Eigen::Vector3d intendedEntry(const program::Program& prog, const vision::NeedleModel& needle) {
-    const program::Reference& r = prog.cycle[0];
-    for (std::size_t k = 1; k < r.size(); ++k) {
-      const Eigen::Vector3d a = r.T_frame_tool[k - 1] * needle.tip(), b = r.T_frame_tool[k] * needle.tip();
-      if (a.z() > 0 && b.z() <= 0) return a + (b - a) * (a.z() / (a.z() - b.z()));
-    }
-    return Eigen::Vector3d::Zero();
+  // Where P1's reference, executed in the program's slot frame, puts the needle's tip
+  // through the fabric (sim::pathEntry); the slot frame's origin when it never does.
+  Eigen::Vector3d intendedEntry(const program::Stitch& st) const {
+    const Eigen::Vector3d tip = world_->options().needle.tip();
+    std::vector<Eigen::Vector3d> path_s;
+    for (const geom::Pose& T_s_n : prog_.cycle[0].T_frame_tool) path_s.push_back(T_s_n * tip);
+    return sim::pathEntry(world_->fabric(), st.T_m_s, path_s).value_or(Eigen::Vector3d::Zero());
   }
 
  private:
   std::shared_ptr<sim::SimWorld> world_;
-  Eigen::Vector3d entry_s0_;
+  const program::Program& prog_;
 };
 
 // --trace: per control period of a servoed reference, what the executor believed against the

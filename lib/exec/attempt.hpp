@@ -45,7 +45,7 @@ struct AttemptScore {
   bool punctured = false;
   double stitch_size = 0;    // m
   Eigen::Vector3d entry_s = Eigen::Vector3d::Zero(), exit_s = Eigen::Vector3d::Zero();  // in the slot frame
-  double puncture_error = 0; // m, entry point from the reference's intended entry (in the fabric's plane)
+  double puncture_error = 0; // m, entry point from where P1's reference pierces the fabric, in the slot's x-y
   double wire_clearance = 0; // m
   bool straddles = false, touches = false, entangled = false;
 };

@@ -331,16 +331,15 @@ cell::Wrench SimWorld::sensorWrench() const {
 }
 
 StitchScore SimWorld::scoreAttempt(double t_begin, double t_end) const {
-  const StitchRecord* last = nullptr;
-  int punctures = 0;
+  std::vector<const StitchRecord*> in_attempt;
   for (const auto& r : tracker_.records())
-    if (r.t_entry >= t_begin && r.t_entry <= t_end) last = &r, ++punctures;
+    if (r.t_entry >= t_begin && r.t_entry <= t_end) in_attempt.push_back(&r);
   bool missed = false;
   for (const auto& e : events_)
     if (e.t >= t_begin && e.t <= t_end &&
         (e.kind == SimEvent::HandoverMissedDropped || e.kind == SimEvent::HandoverMissedInFabric))
       missed = true;
-  return scoreStitch(last, punctures, missed);
+  return scoreStitch(scoredRecord(in_attempt), static_cast<int>(in_attempt.size()), missed);
 }
 
 }  // namespace stentsew::sim

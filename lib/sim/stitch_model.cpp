@@ -29,6 +29,12 @@ const char* toString(FailureCause cause) {
   return "unknown";
 }
 
+const StitchRecord* scoredRecord(const std::vector<const StitchRecord*>& records) {
+  for (auto it = records.rbegin(); it != records.rend(); ++it)
+    if (!(*it)->withdrawn) return *it;
+  return records.empty() ? nullptr : records.back();
+}
+
 StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_missed) {
   StitchScore s;
   s.handover_missed = handover_missed;
@@ -65,6 +71,16 @@ StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_m
   s.cause = FailureCause::None;
   s.detail = format("stitch of %.2f mm across the wire", r.size * 1e3);
   return s;
+}
+
+std::optional<Eigen::Vector3d> pathEntry(const FabricModel& fabric, const geom::Pose& T_m_s,
+                                         const std::vector<Eigen::Vector3d>& path_s) {
+  for (std::size_t k = 1; k < path_s.size(); ++k) {
+    const double ha = fabric.height(T_m_s * path_s[k - 1]), hb = fabric.height(T_m_s * path_s[k]);
+    if (std::isfinite(ha) && std::isfinite(hb) && ha > 0 && hb <= 0)
+      return path_s[k - 1] + (path_s[k] - path_s[k - 1]) * (ha / (ha - hb));
+  }
+  return std::nullopt;
 }
 
 StitchTracker::StitchTracker(const FabricModel& fabric, const vision::NeedleModel& needle,

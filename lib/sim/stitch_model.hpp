@@ -22,6 +22,7 @@
 //  4. needle-thread entangling: the thread entangled in the stitch.
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,12 +66,26 @@ struct StitchScore {
   bool punctured = false;  // a stitch record exists
   bool handover_missed = false;
   int punctures = 0;       // stitch records in the attempt
-  StitchRecord stitch;     // the attempt's last stitch (default when none)
+  StitchRecord stitch;     // the attempt's scored stitch (scoredRecord; default when none)
 };
 
-// The score of an attempt from its last stitch record (nullptr: no puncture) and whether a
+// The record an attempt is scored by, of its records in order: the last one not withdrawn
+// through its entry (a later poke in and out of the fabric, as the puncture task's
+// withdrawal along P1 reversed makes near the entry, does not undo a stitch), else the last
+// one; nullptr when there is none.
+const StitchRecord* scoredRecord(const std::vector<const StitchRecord*>& records);
+
+// The score of an attempt from its scored stitch record (nullptr: no puncture) and whether a
 // handover was missed in it.
 StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_missed);
+
+// Where a tip path (points in a frame s, placed on the mandrel by T_m_s) first passes below
+// the fabric (height > 0 -> <= 0, interpolated linearly in height as StitchTracker's entry
+// is), in frame s; nullopt when it never does. The fabric curves away from a slot frame's
+// x-y plane (on design A's 22 mm radius by 0.1 mm 2 mm round from the slot's centre), so a
+// reference's intended entry is this point, not where its path crosses z_s = 0.
+std::optional<Eigen::Vector3d> pathEntry(const FabricModel& fabric, const geom::Pose& T_m_s,
+                                         const std::vector<Eigen::Vector3d>& path_s);
 
 class StitchTracker {
  public:

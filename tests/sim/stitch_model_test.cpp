@@ -181,6 +181,36 @@ TEST_F(StitchModelTest, NeedleRetractedThroughItsEntryIsNoStitch) {
   EXPECT_EQ(scoreStitch(&r, 1, false).cause, FailureCause::StitchStentMissing);
 }
 
+// The puncture task's withdrawal: a complete stitch, then the tip poked in near its entry
+// and drawn back out through that hole. The poke is a record of its own, withdrawn; the
+// attempt is scored by the stitch.
+TEST_F(StitchModelTest, PokeWithdrawnAfterAStitchLeavesTheStitchScored) {
+  StitchTracker tracker(fabric, needle);
+  const geom::Pose& T_m_s = fabric.slots()[0].T_m_s;
+  const double h = std::sqrt(needle.radius * needle.radius - 4e-6);
+  int k = 0;
+  for (double psi = -M_PI / 2; psi < 1.6 * M_PI; psi += 0.001)
+    tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
+  ASSERT_EQ(tracker.records().size(), 1u);
+  ASSERT_TRUE(tracker.records()[0].through);
+  for (double psi = -M_PI / 2; psi < 0.1; psi += 0.001)
+    tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
+  for (double psi = 0.1; psi > -M_PI / 2; psi -= 0.001)
+    tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(0, 0, h, psi, needle.arc));
+  ASSERT_EQ(tracker.records().size(), 2u);
+  const StitchRecord& stitch = tracker.records()[0];
+  const StitchRecord& poke = tracker.records()[1];
+  EXPECT_TRUE(poke.withdrawn);
+  EXPECT_EQ(scoredRecord({&stitch, &poke}), &stitch);
+  EXPECT_TRUE(scoreStitch(scoredRecord({&stitch, &poke}), 2, false).success);
+  // Withdrawn records only: the last one (no stitch); none: nothing.
+  EXPECT_EQ(scoredRecord({&poke}), &poke);
+  EXPECT_EQ(scoredRecord({&poke, &poke}), &poke);
+  EXPECT_EQ(scoredRecord({}), nullptr);
+  // A withdrawn touch before the stitch: the stitch.
+  EXPECT_EQ(scoredRecord({&poke, &stitch}), &stitch);
+}
+
 // A tip that touches the fabric, comes back up through the same hole and then pierces
 // there for real (a demonstration's P1 rests the tip on the fabric): one stitch, scored as
 // the sweep without the touch.
@@ -227,6 +257,35 @@ TEST_F(StitchModelTest, TipTouchingThenPiercingTheSameHoleIsOneStitch) {
   ASSERT_EQ(tracker.records().size(), 2u);
   EXPECT_TRUE(tracker.records()[0].withdrawn);
   EXPECT_TRUE(tracker.records()[1].through);
+}
+
+// A straight tip path descending obliquely at a slot, off its centre line by b: it enters
+// where it meets the cylinder, ring.R - sqrt(R^2 - b^2) below the slot frame's x-y plane
+// (the frame's y runs round the axis here), not where it crosses z_s = 0.
+TEST_F(StitchModelTest, PathEntryIsOnTheCurvedSurface) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> a(-0.003, 0.003), b(-0.0009, 0.0009), slope(0.3, 3.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int slot = trial % 10;
+    const geom::Pose& T_m_s = fabric.slots()[fabric.slotIndex(slot)].T_m_s;
+    const double a0 = a(rng), bb = b(rng), k = slope(rng), h0 = 0.002;
+    std::vector<Eigen::Vector3d> path_s;
+    for (int i = 0; i <= 400; ++i) {
+      const double t = 0.004 * i / 400;  // m of descent
+      path_s.emplace_back(a0 + t / k, bb, h0 - t);
+    }
+    const double drop = ring.R - std::sqrt(ring.R * ring.R - bb * bb);
+    const Eigen::Vector3d expected(a0 + (h0 + drop) / k, bb, -drop);
+    const std::optional<Eigen::Vector3d> entry = pathEntry(fabric, T_m_s, path_s);
+    ASSERT_TRUE(entry) << trial;
+    EXPECT_LT((*entry - expected).norm(), 1e-7) << trial;
+    EXPECT_NEAR(fabric.height(T_m_s * *entry), 0.0, 1e-7);
+  }
+  // A path that stays above the fabric, and one that starts below it, never enter.
+  const geom::Pose& T_m_s = fabric.slots()[0].T_m_s;
+  EXPECT_FALSE(pathEntry(fabric, T_m_s, {{0, 0, 0.003}, {0.002, 0, 0.001}}));
+  EXPECT_FALSE(pathEntry(fabric, T_m_s, {{0, 0, -0.001}, {0.002, 0, -0.002}}));
+  EXPECT_FALSE(pathEntry(fabric, T_m_s, {}));
 }
 
 }  // namespace
