@@ -128,7 +128,8 @@ struct Executor::Impl {
     T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
     T_ee_tool[kC] = cell.T_ee_m;
     slot = SlotEstimate(T_ee_body[kC], T_ee_tool[kC],
-                        {opt.slot_gate_position, opt.slot_gate_rotation, opt.slot_rotation_from_encoders});
+                        {opt.slot_gate_position, opt.slot_gate_rotation, opt.slot_rotation_from_encoders,
+                         opt.slot_position_from_encoders});
     const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
     MandrelCapsule& mc = mandrel_capsule;
     mc.z_lo = (T_ee_tool[kC].inverse() * T_ee_body[kC]).translation().z() - ad.length / 2;

@@ -113,6 +113,9 @@ struct ExecOptions {
   // poses averages the views' errors. false: the camera's orientation of the adaptor. The
   // delivery's measurement and every frame's alike (exec/slot_estimate.hpp).
   bool slot_rotation_from_encoders = true;
+  // The weight of C's encoders in the adaptor's position (SlotEstimateOptions::
+  // position_from_encoders); 0: the camera's alone.
+  double slot_position_from_encoders = 0.5;
   // The needle puncture task (the paper's experiment 1): delivery, needle detection, P1,
   // then P1 reversed to withdraw the needle; nothing else.
   bool puncture_only = false;

@@ -14,8 +14,12 @@ bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom:
     }
   }
   rejected_ = 0;
-  const geom::Pose sample = T_c_b_seen * (T_c_r_ * T_r_ee * T_ee_b).inverse();
+  const geom::Pose T_c_b_model = T_c_r_ * T_r_ee * T_ee_b;
+  const geom::Pose sample = T_c_b_seen * T_c_b_model.inverse();
   ++samples_;
+  const double w = 1.0 / samples_;
+  p_seen_mean_ += w * (T_c_b_seen.translation() - p_seen_mean_);
+  p_model_mean_ += w * (T_c_b_model.translation() - p_model_mean_);
   const double gain = std::max(1.0 / samples_, min_gain_);
   E_ = samples_ == 1 ? sample : geom::interpolate(E_, sample, gain);
   const Eigen::Quaterniond q(sample.linear());
@@ -33,6 +37,11 @@ geom::Pose HandEyeCorrection::predict(const geom::Pose& T_r_ee, const geom::Pose
 
 Eigen::Matrix3d HandEyeCorrection::predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
   return R_mean_.toRotationMatrix() * (T_c_r_ * T_r_ee * T_ee_x).linear();
+}
+
+Eigen::Vector3d HandEyeCorrection::predictPosition(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
+  const Eigen::Matrix3d R = R_mean_.toRotationMatrix();
+  return R * (T_c_r_ * T_r_ee * T_ee_x).translation() + (p_seen_mean_ - R * p_model_mean_);
 }
 
 }  // namespace stentsew::exec

@@ -29,7 +29,11 @@
 // ~1 / min_gain frames; meanRotation() is the mean of every accepted sample's rotation
 // since the start (or since the gate last opened), which averages the views' errors over
 // all the poses seen. predictRotation() puts a body's orientation in c from the encoders
-// with it.
+// with it; predictPosition() a point's position, with the translation that fits every
+// accepted sample with that rotation: t = mean(p_seen) - R_mean mean(p_model) over the
+// body's positions (a rigid E moves every point as p -> R p + t), so the error of each view
+// counts in the proportion of the run's frames taken from it, and what remains is the
+// arm's repeatability, which the encoders do not see.
 #include <Eigen/Geometry>
 
 #include "geom/pose.hpp"
@@ -56,6 +60,7 @@ class HandEyeCorrection {
   void reset() {
     E_ = geom::Pose::Identity();
     R_mean_ = Eigen::Quaterniond::Identity();
+    p_seen_mean_ = p_model_mean_ = Eigen::Vector3d::Zero();
     samples_ = 0;
     rejected_ = 0;
   }
@@ -71,11 +76,16 @@ class HandEyeCorrection {
   const Eigen::Quaterniond& meanRotation() const { return R_mean_; }
   // x's orientation in c for a flange pose, with the mean rotation: R_c_x.
   Eigen::Matrix3d predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
+  // x's origin in c for a flange pose, with the mean rotation and the translation fitted to
+  // every accepted sample (the model's origin alone before the first).
+  Eigen::Vector3d predictPosition(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
 
  private:
   geom::Pose T_c_r_ = geom::Pose::Identity();
   geom::Pose E_ = geom::Pose::Identity();
   Eigen::Quaterniond R_mean_ = Eigen::Quaterniond::Identity();
+  // Means of the accepted samples' body origins, as seen and by the model (T_c_r T_r_ee T_ee_b).
+  Eigen::Vector3d p_seen_mean_ = Eigen::Vector3d::Zero(), p_model_mean_ = Eigen::Vector3d::Zero();
   double min_gain_ = 0.2;
   CorrectionGate gate_;
   int samples_ = 0;

@@ -4,8 +4,11 @@ namespace stentsew::exec {
 
 geom::Pose SlotEstimate::mandrel(geom::Pose T_c_a, const std::optional<geom::Pose>& T_r_ee,
                                  const HandEyeCorrection& corr) const {
-  if (options_.rotation_from_encoders && corr.samples() > 0 && T_r_ee)
-    T_c_a.linear() = corr.predictRotation(*T_r_ee, T_ee_a_);
+  if (corr.samples() > 0 && T_r_ee) {
+    if (options_.rotation_from_encoders) T_c_a.linear() = corr.predictRotation(*T_r_ee, T_ee_a_);
+    const double w = options_.position_from_encoders;
+    if (w > 0) T_c_a.translation() = (1 - w) * T_c_a.translation() + w * corr.predictPosition(*T_r_ee, T_ee_a_);
+  }
   return T_c_a * T_a_m_;
 }
 

@@ -7,7 +7,8 @@
 // during the stitch.
 //
 // Every measurement, the delivery's and each frame's, maps the adaptor's pose as seen to
-// the mandrel the same way (mandrel()): the adaptor's position as seen, its orientation
+// the mandrel the same way (mandrel()): the adaptor's position as seen (fused with the one
+// C's encoders predict, SlotEstimateOptions::position_from_encoders), its orientation
 // from C's encoders with the run's mean hand-eye rotation (HandEyeCorrection::
 // predictRotation) when `rotation_from_encoders`, the correction has samples and the
 // flange pose is known; else as seen. The adaptor's orientation as seen is off by ~0.1 deg
@@ -30,6 +31,11 @@ struct SlotEstimateOptions {
   double gate_position = 0.001;                 // m, a frame's slot from the delivery's
   double gate_rotation = 0.5 * M_PI / 180;      // rad
   bool rotation_from_encoders = true;
+  // The adaptor's position: (1 - w) x as seen + w x from the encoders
+  // (HandEyeCorrection::predictPosition), w this weight. A view's error along the slot's
+  // normal is ~0.065 mm sd for a whole stitch (design A, seed 7, 18 stitches) and C's
+  // unseen repeatability 0.058 mm per axis, so about half each; 0: as seen.
+  double position_from_encoders = 0.5;
 };
 
 class SlotEstimate {

@@ -99,6 +99,38 @@ TEST(HandEyeCorrection, MeanRotationAveragesTheViewsOfManyPoses) {
   EXPECT_TRUE(c.meanRotation().isApprox(Eigen::Quaterniond::Identity()));
 }
 
+// predictPosition: exact for noise-free views of a rigid error, at any point on the
+// flange; with a position error fixed per pose (the view) it averages the poses' errors,
+// and the arm's repeatability, which the encoders do not see, is what it cannot know.
+TEST(HandEyeCorrection, PredictPositionAveragesTheViewsOfManyPoses) {
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 10; ++trial) {
+    const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_c_r_true = T_c_r * randomPose(rng, 0.002, 0.017);
+    const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0), T_ee_x = randomPose(rng, 0.1, 1.0);
+    HandEyeCorrection exact(T_c_r, 0.01), viewed(T_c_r, 0.01);
+    const double view_sigma = 1e-4;  // m per axis, fixed per pose
+    const int poses = 30, frames = 50;
+    for (int p = 0; p < poses; ++p) {
+      const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+      const geom::Pose view = randomPose(rng, view_sigma, 0.0);
+      for (int k = 0; k < frames; ++k) {
+        exact.addObservation(T_c_r_true * T_r_ee * T_ee_b, T_r_ee, T_ee_b);
+        viewed.addObservation(view * T_c_r_true * T_r_ee * T_ee_b, T_r_ee, T_ee_b);
+      }
+    }
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    const Eigen::Vector3d truth = (T_c_r_true * T_r_ee * T_ee_x).translation();
+    EXPECT_LT((exact.predictPosition(T_r_ee, T_ee_x) - truth).norm(), 1e-9);
+    // The mean of 30 views: view_sigma * sqrt(3 / 30) = 0.032 mm RMS; 3 of those.
+    EXPECT_LT((viewed.predictPosition(T_r_ee, T_ee_b) - (T_c_r_true * T_r_ee * T_ee_b).translation()).norm(),
+              3 * view_sigma * std::sqrt(3.0 / poses));
+  }
+  // Before any sample: the model's position.
+  const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_r_ee = randomPose(rng, 0.3, 0.5);
+  EXPECT_LT((HandEyeCorrection(T_c_r, 0.01).predictPosition(T_r_ee, geom::Pose::Identity()) -
+             (T_c_r * T_r_ee).translation()).norm(), 1e-12);
+}
+
 }  // namespace
 // A view far from the prediction (a garbage pose) is left out once the gate is armed; a
 // lasting change opens the gate after max_rejections views and E follows it.

@@ -90,7 +90,7 @@ TEST(SlotEstimate, GatesFramesAndStops) {
   const HandEyeCorrection corr = trainedCorrection(c, rng);
   const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
   const geom::Pose T_c_a = c.T_c_r_true * T_r_ee * c.T_ee_a;
-  SlotEstimate slot(c.T_ee_a, c.T_ee_m);
+  SlotEstimate slot(c.T_ee_a, c.T_ee_m, {0.001, 0.5 * M_PI / 180, true, 0.0});  // positions as seen
   slot.start(c.T_m_s, T_c_a, T_r_ee, corr);
   geom::Pose hidden = T_c_a;  // a partly hidden adaptor seen 2 mm off
   hidden.translation() += Eigen::Vector3d(0.002, 0, 0);
@@ -110,6 +110,29 @@ TEST(SlotEstimate, GatesFramesAndStops) {
   EXPECT_FALSE(slot.measuring());
   EXPECT_FALSE(slot.add(T_c_a, T_r_ee, corr));
   EXPECT_EQ(slot.frames(), 0);
+}
+
+// A view whose adaptor position is off by a fixed error for the whole stitch: the slot is
+// off by (1 - w) of it with the encoders' weight w, the correction having learnt C's base
+// error from other poses; by all of it as seen.
+TEST(SlotEstimate, EncodersShareTheViewsPositionError) {
+  std::mt19937 rng(10);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Cell c = cell(rng);
+    const HandEyeCorrection corr = trainedCorrection(c, rng);
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    const geom::Pose T_c_a = c.T_c_r_true * T_r_ee * c.T_ee_a;
+    const geom::Pose T_c_s_true = T_c_a * c.T_ee_a.inverse() * c.T_ee_m * c.T_m_s;
+    geom::Pose view = T_c_a;
+    const Eigen::Vector3d bias = 1e-4 * Eigen::Vector3d(1, -2, 2).normalized();
+    view.translation() += bias;
+    for (const double w : {0.0, 0.5, 0.8}) {
+      SlotEstimate slot(c.T_ee_a, c.T_ee_m, {0.001, 0.5 * M_PI / 180, true, w});
+      slot.start(c.T_m_s, view, T_r_ee, corr);
+      for (int k = 0; k < 20; ++k) EXPECT_TRUE(slot.add(view, T_r_ee, corr));
+      EXPECT_NEAR((slot.T_c_s().translation() - T_c_s_true.translation()).norm(), (1 - w) * bias.norm(), 1e-9) << w;
+    }
+  }
 }
 
 }  // namespace
