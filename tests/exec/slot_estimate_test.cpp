@@ -46,14 +46,31 @@ HandEyeCorrection trainedCorrection(const Cell& c, std::mt19937& rng) {
   return corr;
 }
 
+// One stitch's scene: a cell, C's correction trained at other poses, C's flange pose for
+// the stitch, the adaptor and the slot where they truly are.
+struct StitchScene {
+  Cell c;
+  HandEyeCorrection corr;
+  geom::Pose T_r_ee, T_c_a, T_c_s_true;
+};
+
+StitchScene stitchScene(std::mt19937& rng) {
+  StitchScene s;
+  s.c = cell(rng);
+  s.corr = trainedCorrection(s.c, rng);
+  s.T_r_ee = randomPose(rng, 0.3, 0.5);
+  s.T_c_a = s.c.T_c_r_true * s.T_r_ee * s.c.T_ee_a;
+  s.T_c_s_true = s.T_c_a * s.c.T_ee_a.inverse() * s.c.T_ee_m * s.c.T_m_s;
+  return s;
+}
+
 TEST(SlotEstimate, APoorViewAtTheDeliveryDoesNotHoldTheSlotOff) {
   std::mt19937 rng(8);
   for (int trial = 0; trial < 10; ++trial) {
-    const Cell c = cell(rng);
-    const HandEyeCorrection corr = trainedCorrection(c, rng);
-    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
-    const geom::Pose T_c_a = c.T_c_r_true * T_r_ee * c.T_ee_a;
-    const geom::Pose T_c_s_true = T_c_a * c.T_ee_a.inverse() * c.T_ee_m * c.T_m_s;
+    const StitchScene scene = stitchScene(rng);
+    const Cell& c = scene.c;
+    const HandEyeCorrection& corr = scene.corr;
+    const geom::Pose &T_r_ee = scene.T_r_ee, &T_c_a = scene.T_c_a, &T_c_s_true = scene.T_c_s_true;
     // The delivery's view: the adaptor's position right, its orientation 1 deg off.
     geom::Pose poor = T_c_a;
     poor.linear() = geom::expSO3(Eigen::Vector3d(1, 0.5, 0).normalized() * M_PI / 180) * T_c_a.linear();
@@ -118,19 +135,14 @@ TEST(SlotEstimate, GatesFramesAndStops) {
 TEST(SlotEstimate, EncodersShareTheViewsPositionError) {
   std::mt19937 rng(10);
   for (int trial = 0; trial < 10; ++trial) {
-    const Cell c = cell(rng);
-    const HandEyeCorrection corr = trainedCorrection(c, rng);
-    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
-    const geom::Pose T_c_a = c.T_c_r_true * T_r_ee * c.T_ee_a;
-    const geom::Pose T_c_s_true = T_c_a * c.T_ee_a.inverse() * c.T_ee_m * c.T_m_s;
-    geom::Pose view = T_c_a;
+    const StitchScene sc = stitchScene(rng);
     const Eigen::Vector3d bias = 1e-4 * Eigen::Vector3d(1, -2, 2).normalized();
-    view.translation() += bias;
+    const geom::Pose view = geom::makePose(sc.T_c_a.linear(), sc.T_c_a.translation() + bias);
     for (const double w : {0.0, 0.5, 0.8}) {
-      SlotEstimate slot(c.T_ee_a, c.T_ee_m, {0.001, 0.5 * M_PI / 180, true, w});
-      slot.start(c.T_m_s, view, T_r_ee, corr);
-      for (int k = 0; k < 20; ++k) EXPECT_TRUE(slot.add(view, T_r_ee, corr));
-      EXPECT_NEAR((slot.T_c_s().translation() - T_c_s_true.translation()).norm(), (1 - w) * bias.norm(), 1e-9) << w;
+      SlotEstimate slot(sc.c.T_ee_a, sc.c.T_ee_m, {0.001, 0.5 * M_PI / 180, true, w});
+      slot.start(sc.c.T_m_s, view, sc.T_r_ee, sc.corr);
+      for (int k = 0; k < 20; ++k) EXPECT_TRUE(slot.add(view, sc.T_r_ee, sc.corr));
+      EXPECT_NEAR((slot.T_c_s().translation() - sc.T_c_s_true.translation()).norm(), (1 - w) * bias.norm(), 1e-9) << w;
     }
   }
 }
