@@ -124,7 +124,8 @@ struct Executor::Impl {
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
     const geom::Pose T_c_w = cell.camera.T_w_c.inverse();
     for (int i = 0; i < 3; ++i)
-      corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain, opt.correction_gate);
+      corr[i] = HandEyeCorrection(T_c_w * cell.arms[i].T_w_base, opt.correction_min_gain, opt.correction_gate,
+                                  i == kC ? 0.0 : opt.driver_rigid_weight);
     T_ee_body[kC] = cell.mandrel_adaptor.T_ee_adaptor;
     T_ee_tool[kC] = cell.T_ee_m;
     slot = SlotEstimate(T_ee_body[kC], T_ee_tool[kC],

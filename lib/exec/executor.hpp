@@ -101,6 +101,10 @@ struct ExecOptions {
   // does not change during a run: only 600 rejections in a row (30 s) reopen it (after 5 s
   // it reopened on a held biased view, and E then rejected P1's good frames).
   CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 600};
+  // The drivers A and B are commanded with E this far towards the rigid error fitted to the
+  // whole run (HandEyeCorrection::rigidE): E follows the view of the last ~5 s, the fit
+  // averages all the views. C: E alone (its slot has SlotEstimateOptions::position_from_encoders).
+  double driver_rigid_weight = 0.5;
   // The slot is averaged over the frames of the stitch whose slot lies this close to the
   // one measured at the delivery's end.
   double slot_gate_position = 0.001;        // m

@@ -7,7 +7,7 @@ namespace stentsew::exec {
 bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
                                        const geom::Pose& T_ee_b, const geom::Pose& T_b_x) {
   if (gate_.min_samples > 0 && samples_ >= gate_.min_samples) {
-    const geom::PoseError e = geom::poseError(T_c_b_seen * T_b_x, predict(T_r_ee, T_ee_b * T_b_x));
+    const geom::PoseError e = geom::poseError(T_c_b_seen * T_b_x, E_ * T_c_r_ * T_r_ee * T_ee_b * T_b_x);
     if (e.translation > gate_.position || e.rotation > gate_.rotation) {
       if (++rejected_ < gate_.max_rejections) return false;
       samples_ = 0;  // the gate opens: start again from this sample
@@ -27,12 +27,22 @@ bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom:
   return true;
 }
 
+geom::Pose HandEyeCorrection::rigidE() const {
+  const Eigen::Matrix3d R = R_mean_.toRotationMatrix();
+  return geom::makePose(R, p_seen_mean_ - R * p_model_mean_);
+}
+
+geom::Pose HandEyeCorrection::commandE() const {
+  if (rigid_weight_ <= 0 || samples_ == 0) return E_;
+  return geom::interpolate(E_, rigidE(), rigid_weight_);
+}
+
 geom::Pose HandEyeCorrection::flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const {
-  return (E_ * T_c_r_).inverse() * T_c_x * T_ee_x.inverse();
+  return (commandE() * T_c_r_).inverse() * T_c_x * T_ee_x.inverse();
 }
 
 geom::Pose HandEyeCorrection::predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
-  return E_ * T_c_r_ * T_r_ee * T_ee_x;
+  return commandE() * T_c_r_ * T_r_ee * T_ee_x;
 }
 
 Eigen::Matrix3d HandEyeCorrection::predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
@@ -40,8 +50,7 @@ Eigen::Matrix3d HandEyeCorrection::predictRotation(const geom::Pose& T_r_ee, con
 }
 
 Eigen::Vector3d HandEyeCorrection::predictPosition(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
-  const Eigen::Matrix3d R = R_mean_.toRotationMatrix();
-  return R * (T_c_r_ * T_r_ee * T_ee_x).translation() + (p_seen_mean_ - R * p_model_mean_);
+  return rigidE() * (T_c_r_ * T_r_ee * T_ee_x).translation();
 }
 
 }  // namespace stentsew::exec

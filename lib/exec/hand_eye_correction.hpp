@@ -20,7 +20,7 @@
 // than gate.position / gate.rotation from where E predicts it (a pose from a partly hidden
 // or grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
 // opens (the error really changed, e.g. the arm was re-registered) and E restarts from the
-// next sample.
+// next sample. The gate judges with E itself.
 //
 // The rotation of a rigid base error does not change from pose to pose (an arm's
 // repeatability displaces its flange, it does not turn it), whereas what the camera sees of
@@ -50,8 +50,11 @@ struct CorrectionGate {
 class HandEyeCorrection {
  public:
   HandEyeCorrection() = default;
-  HandEyeCorrection(const geom::Pose& T_c_r_nominal, double min_gain, CorrectionGate gate = {})
-      : T_c_r_(T_c_r_nominal), min_gain_(min_gain), gate_(gate) {}
+  // rigid_weight in [0, 1]: what the arm is commanded and predicted with (flangeFor,
+  // predict) is E interpolated this far towards rigidE(); 0: E.
+  HandEyeCorrection(const geom::Pose& T_c_r_nominal, double min_gain, CorrectionGate gate = {},
+                    double rigid_weight = 0.0)
+      : T_c_r_(T_c_r_nominal), min_gain_(min_gain), gate_(gate), rigid_weight_(rigid_weight) {}
 
   // One observation: the body seen at T_c_b_seen while the flange was at T_r_ee (nominal
   // FK of the measured joints at the exposure time). False when the gate left it out.
@@ -68,6 +71,11 @@ class HandEyeCorrection {
 
   int samples() const { return samples_; }
   const geom::Pose& E() const { return E_; }
+  // The rigid error fitted to every accepted sample: the mean rotation and the translation
+  // of predictPosition (identity before the first sample).
+  geom::Pose rigidE() const;
+  // What flangeFor and predict use: E, or E towards rigidE() by rigid_weight.
+  geom::Pose commandE() const;
   // The flange pose in r that puts x (T_ee_x on the flange) at T_c_x in the camera.
   geom::Pose flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const;
   // Where x is predicted in the camera for a flange pose (the model with the correction).
@@ -88,6 +96,7 @@ class HandEyeCorrection {
   Eigen::Vector3d p_seen_mean_ = Eigen::Vector3d::Zero(), p_model_mean_ = Eigen::Vector3d::Zero();
   double min_gain_ = 0.2;
   CorrectionGate gate_;
+  double rigid_weight_ = 0;
   int samples_ = 0;
   int rejected_ = 0;
 };

@@ -131,6 +131,49 @@ TEST(HandEyeCorrection, PredictPositionAveragesTheViewsOfManyPoses) {
              (T_c_r * T_r_ee).translation()).norm(), 1e-12);
 }
 
+// Commanding with the rigid fit: each pose's view is off by a fixed error. E (gain floor
+// 0.01) ends with the last view's error, so the flange it commands puts the tool off by
+// it; the run's rigid fit averages the views; rigid_weight w commands with E moved that
+// far towards it.
+TEST(HandEyeCorrection, RigidWeightCommandsWithTheRunsFit) {
+  std::mt19937 rng(7);
+  const double view_sigma = 2e-4;  // m per axis, fixed per pose
+  const int poses = 40, frames = 150;
+  double e0 = 0, e1 = 0, eh = 0, ehalf_expected = 0;
+  const int trials = 10;
+  for (int trial = 0; trial < trials; ++trial) {
+    const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_c_r_true = T_c_r * randomPose(rng, 0.002, 0.017);
+    const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0);
+    HandEyeCorrection running(T_c_r, 0.01), rigid(T_c_r, 0.01, {}, 1.0), half(T_c_r, 0.01, {}, 0.5);
+    geom::Pose view;
+    for (int p = 0; p < poses; ++p) {
+      const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+      view = randomPose(rng, view_sigma, 0.0);
+      for (int k = 0; k < frames; ++k)
+        for (HandEyeCorrection* c : {&running, &rigid, &half})
+          c->addObservation(view * T_c_r_true * T_r_ee * T_ee_b, T_r_ee, T_ee_b);
+    }
+    EXPECT_LT(geom::poseError(half.commandE(), geom::interpolate(half.E(), half.rigidE(), 0.5)).translation, 1e-12);
+    EXPECT_LT(geom::poseError(running.commandE(), running.E()).translation, 1e-12);
+    // The body commanded to a target near the last pose: where the true arm puts it.
+    const geom::Pose target = T_c_r_true * randomPose(rng, 0.3, 0.5) * T_ee_b;
+    const auto miss = [&](const HandEyeCorrection& c) -> Eigen::Vector3d {
+      return (T_c_r_true * c.flangeFor(target, T_ee_b) * T_ee_b).translation() - target.translation();
+    };
+    e0 += miss(running).squaredNorm();
+    e1 += miss(rigid).squaredNorm();
+    eh += miss(half).squaredNorm();
+    ehalf_expected += (0.5 * miss(running) + 0.5 * miss(rigid)).squaredNorm();
+  }
+  const double rms0 = std::sqrt(e0 / trials), rms1 = std::sqrt(e1 / trials), rmsh = std::sqrt(eh / trials);
+  // E: the last view's error (view_sigma * sqrt(3) = 0.35 mm RMS, less its 150 frames' 78 %
+  // weight); the fit: the mean of 40 views, view_sigma * sqrt(3 / 40) = 0.055 mm RMS.
+  EXPECT_GT(rms0, 0.5 * view_sigma * std::sqrt(3.0));
+  EXPECT_LT(rms1, 2 * view_sigma * std::sqrt(3.0 / poses));
+  EXPECT_NEAR(rmsh, std::sqrt(ehalf_expected / trials), 1e-6);
+  EXPECT_LT(rmsh, 0.7 * rms0);
+}
+
 }  // namespace
 // A view far from the prediction (a garbage pose) is left out once the gate is armed; a
 // lasting change opens the gate after max_rejections views and E follows it.
