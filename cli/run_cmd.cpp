@@ -76,8 +76,18 @@ class SimScorer : public exec::AttemptScorer {
 // needle references, the needle's tip and centre as intended and as they truly are.
 class SimTracer {
  public:
-  SimTracer(const std::string& path, std::shared_ptr<sim::SimWorld> world, const design::DesignTruth& truth)
-      : out_(path), obs_(replaceExtension(path, ".observations.csv")), world_(std::move(world)), truth_(truth) {
+  // The program's slots are matched to the truth's by position (the plan numbers the slots
+  // it detects its own way; design C's ids differ from the truth's from 16 on).
+  SimTracer(const std::string& path, std::shared_ptr<sim::SimWorld> world, const design::DesignTruth& truth,
+            const program::Program& prog)
+      : out_(path), obs_(replaceExtension(path, ".observations.csv")), world_(std::move(world)) {
+    for (const program::Stitch& st : prog.stitches) {
+      const design::TruthSlot* best = nullptr;
+      double d_best = 0.002;  // m
+      for (const auto& t : truth.slots)
+        if (const double d = (t.T_m_s.translation() - st.T_m_s.translation()).norm(); d < d_best) best = &t, d_best = d;
+      if (best) truth_slot_[st.slot] = best;
+    }
     if (!out_ || !obs_) throw InputError(path, "", "cannot be written");
     obs_ << "t_exposure,t,phase,arm,dx_c,dy_c,dz_c,deg\n";
     out_ << "t,phase,arm,slot,slot_dx,slot_dy,slot_dz,slot_deg,tool_dx,tool_dy,tool_dz,tool_deg,grip_mm,grip_deg,"
@@ -105,10 +115,9 @@ class SimTracer {
                           d.x(), d.y(), d.z(), geom::poseError(ts.T_c_tool_target, T_c_tool).rotation * 180 / M_PI);
       return;
     }
-    const design::TruthSlot* slot = nullptr;
-    for (const auto& s : truth_.slots)
-      if (s.id == ts.slot) slot = &s;
-    if (!slot) return;
+    const auto it = truth_slot_.find(ts.slot);
+    if (it == truth_slot_.end()) return;
+    const design::TruthSlot* slot = it->second;
     const sim::SimWorld& w = *world_;
     const geom::Pose T_c_w = w.cell().camera.T_w_c.inverse();
     const geom::Pose T_s_c = (T_c_w * w.T_w_m() * slot->T_m_s).inverse();
@@ -149,7 +158,7 @@ class SimTracer {
   std::ofstream out_, obs_;
   std::deque<std::pair<double, std::array<geom::Pose, 3>>> history_;  // true tool poses in c
   std::shared_ptr<sim::SimWorld> world_;
-  const design::DesignTruth& truth_;
+  std::map<int, const design::TruthSlot*> truth_slot_;  // program slot id -> truth slot
 };
 
 std::string resolveNear(const std::string& path, const std::string& near_file) {
@@ -282,7 +291,7 @@ Run addRunCommand(CLI::App& app) {
     cb.scorer = &scorer;
     std::optional<SimTracer> tracer;
     if (!a->trace.empty()) {
-      tracer.emplace(a->trace, simcell.world, truth);
+      tracer.emplace(a->trace, simcell.world, truth, prog);
       cb.trace = [&](const exec::TraceSample& ts) { (*tracer)(ts); };
     }
     cb.attempt_finished = [&](const exec::AttemptRecord& r) {

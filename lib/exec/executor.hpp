@@ -110,7 +110,8 @@ struct ExecOptions {
   double slot_gate_position = 0.001;        // m
   double slot_gate_rotation = 0.5 * M_PI / 180;  // rad
   // The slot's orientation from C's encoders with the run's mean hand-eye rotation
-  // (HandEyeCorrection::meanRotation), its adaptor's position from the camera. The
+  // (HandEyeCorrection::meanRotation), its adaptor's position from the camera and the
+  // encoders (slot_position_from_encoders). The
   // adaptor's orientation as seen is off by ~0.1 deg for a whole stitch (the error depends
   // on the view), which the ~0.1 m from the adaptor to the slot turn into ~0.1 mm along
   // the slot's normal, where the needle passes under the wire; the mean over the run's
