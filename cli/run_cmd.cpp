@@ -32,8 +32,10 @@ extern "C" void onSignal(int) { g_stop = 1; }
 // The simulated cell's ground truth for the report.
 class SimScorer : public exec::AttemptScorer {
  public:
-  SimScorer(std::shared_ptr<sim::SimWorld> world, const program::Program& prog)
-      : world_(std::move(world)), prog_(prog) {}
+  SimScorer(std::shared_ptr<sim::SimWorld> world, const program::Program& prog) : world_(std::move(world)) {
+    const Eigen::Vector3d tip = world_->options().needle.tip();
+    for (const geom::Pose& T_s_n : prog.cycle[0].T_frame_tool) p1_tip_s_.push_back(T_s_n * tip);
+  }
 
   std::optional<exec::AttemptScore> score(const program::Stitch& st, double t0, double t1) override {
     const sim::StitchScore s = world_->scoreAttempt(t0, t1);
@@ -59,15 +61,12 @@ class SimScorer : public exec::AttemptScorer {
   // Where P1's reference, executed in the program's slot frame, puts the needle's tip
   // through the fabric (sim::pathEntry); the slot frame's origin when it never does.
   Eigen::Vector3d intendedEntry(const program::Stitch& st) const {
-    const Eigen::Vector3d tip = world_->options().needle.tip();
-    std::vector<Eigen::Vector3d> path_s;
-    for (const geom::Pose& T_s_n : prog_.cycle[0].T_frame_tool) path_s.push_back(T_s_n * tip);
-    return sim::pathEntry(world_->fabric(), st.T_m_s, path_s).value_or(Eigen::Vector3d::Zero());
+    return sim::pathEntry(world_->fabric(), st.T_m_s, p1_tip_s_).value_or(Eigen::Vector3d::Zero());
   }
 
  private:
   std::shared_ptr<sim::SimWorld> world_;
-  const program::Program& prog_;
+  std::vector<Eigen::Vector3d> p1_tip_s_;  // P1's reference tip path, in the slot frame
 };
 
 // --trace: per control period of a servoed reference, what the executor believed against the

@@ -35,12 +35,12 @@ const StitchRecord* scoredRecord(const std::vector<const StitchRecord*>& records
   return records.empty() ? nullptr : records.back();
 }
 
-StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_missed) {
+StitchScore scoreStitch(const StitchRecord* scored, int punctures, bool handover_missed) {
   StitchScore s;
   s.handover_missed = handover_missed;
   s.punctures = punctures;
-  s.punctured = last != nullptr;
-  if (last) s.stitch = *last;
+  s.punctured = scored != nullptr;
+  if (scored) s.stitch = *scored;
   const auto fail = [&](FailureCause c, std::string detail) {
     s.success = false;
     s.cause = c;
@@ -48,8 +48,8 @@ StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_m
     return s;
   };
   if (handover_missed) return fail(FailureCause::NeedleHandling, "a handover missed the needle");
-  if (!last) return fail(FailureCause::StitchStentMissing, "the needle never pierced the fabric");
-  const StitchRecord& r = *last;
+  if (!scored) return fail(FailureCause::StitchStentMissing, "the needle never pierced the fabric");
+  const StitchRecord& r = *scored;
   if (r.misses_slot)
     return fail(FailureCause::NeedleHandling,
                 r.entry_in_slot ? "the needle left the slot under the fabric (hit the mandrel)"

@@ -77,7 +77,7 @@ const StitchRecord* scoredRecord(const std::vector<const StitchRecord*>& records
 
 // The score of an attempt from its scored stitch record (nullptr: no puncture) and whether a
 // handover was missed in it.
-StitchScore scoreStitch(const StitchRecord* last, int punctures, bool handover_missed);
+StitchScore scoreStitch(const StitchRecord* scored, int punctures, bool handover_missed);
 
 // Where a tip path (points in a frame s, placed on the mandrel by T_m_s) first passes below
 // the fabric (height > 0 -> <= 0, interpolated linearly in height as StitchTracker's entry
