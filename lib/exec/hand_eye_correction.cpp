@@ -6,15 +6,15 @@ namespace stentsew::exec {
 
 bool HandEyeCorrection::addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee,
                                        const geom::Pose& T_ee_b, const geom::Pose& T_b_x) {
+  const geom::Pose T_c_b_model = T_c_r_ * T_r_ee * T_ee_b;
   if (gate_.min_samples > 0 && samples_ >= gate_.min_samples) {
-    const geom::PoseError e = geom::poseError(T_c_b_seen * T_b_x, E_ * T_c_r_ * T_r_ee * T_ee_b * T_b_x);
+    const geom::PoseError e = geom::poseError(T_c_b_seen * T_b_x, E_ * T_c_b_model * T_b_x);
     if (e.translation > gate_.position || e.rotation > gate_.rotation) {
       if (++rejected_ < gate_.max_rejections) return false;
       samples_ = 0;  // the gate opens: start again from this sample
     }
   }
   rejected_ = 0;
-  const geom::Pose T_c_b_model = T_c_r_ * T_r_ee * T_ee_b;
   const geom::Pose sample = T_c_b_seen * T_c_b_model.inverse();
   ++samples_;
   const double w = 1.0 / samples_;

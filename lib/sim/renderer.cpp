@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "sim/normal_table.hpp"
+
 namespace stentsew::sim {
 
 using Eigen::Vector2d;
@@ -350,6 +352,7 @@ struct Renderer::Cache {
   std::map<std::pair<std::string, int>, cv::Mat> bits;
   // Per-render buffers.
   cv::Mat radiance, depth, owner;  // CV_32F, CV_32F, CV_32S
+  cv::Mat resampled, image;        // CV_32F: the canvas through the lens; at the output size
   // Per canvas row, the columns [lo, hi] the last render may have drawn (lo > hi: none):
   // only they are reset to the background for the next one. Empty: reset everything.
   std::vector<int> drawn_lo, drawn_hi;
@@ -861,30 +864,30 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     t.visibility = area > 0 ? std::min(1.0, visible / area) : 0;
   }
 
-  // Lens distortion, area averaging, blur, illumination, noise, quantisation.
+  // Lens distortion, area averaging, blur (into the cache's buffers); then illumination,
+  // noise and quantisation in one pass.
   const int w = camera_.width, h = camera_.height;
-  cv::Mat sub;
-  if (c.distorted)
-    cv::remap(c.radiance, sub, c.map_x, c.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  else
-    sub = c.radiance;
-  cv::Mat img;
+  if (c.distorted) cv::remap(c.radiance, c.resampled, c.map_x, c.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const cv::Mat& sub = c.distorted ? c.resampled : c.radiance;
   if (s > 1)
-    cv::resize(sub, img, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    cv::resize(sub, c.image, cv::Size(w, h), 0, 0, cv::INTER_AREA);
   else
-    img = sub.clone();
+    sub.copyTo(c.image);
   const NoiseModel& nm = options_.noise;
   if (nm.blur_sigma > 0)
-    cv::GaussianBlur(img, img, cv::Size(0, 0), nm.blur_sigma, nm.blur_sigma, cv::BORDER_REPLICATE);
-  img = img.mul(c.illumination);
-  if (nm.offset != 0) img += nm.offset;
-  if (nm.sigma > 0) {
-    cv::Mat noise(h, w, CV_32F);
-    cv::RNG rng(seed ^ 0x9e3779b97f4a7c15ull);
-    rng.fill(noise, cv::RNG::NORMAL, 0, nm.sigma);
-    img += noise;
+    cv::GaussianBlur(c.image, c.image, cv::Size(0, 0), nm.blur_sigma, nm.blur_sigma, cv::BORDER_REPLICATE);
+  frame.image.create(h, w, CV_8U);
+  const auto offset = static_cast<float>(nm.offset), sigma = static_cast<float>(nm.sigma);
+  NormalStream noise(seed ^ 0x9e3779b97f4a7c15ull);
+  for (int v = 0; v < h; ++v) {
+    const float* in = c.image.ptr<float>(v);
+    const float* gain = c.illumination.ptr<float>(v);
+    std::uint8_t* out = frame.image.ptr<std::uint8_t>(v);
+    if (sigma > 0)
+      for (int u = 0; u < w; ++u) out[u] = cv::saturate_cast<std::uint8_t>(in[u] * gain[u] + offset + sigma * noise.next());
+    else
+      for (int u = 0; u < w; ++u) out[u] = cv::saturate_cast<std::uint8_t>(in[u] * gain[u] + offset);
   }
-  img.convertTo(frame.image, CV_8U);
   return frame;
 }
 

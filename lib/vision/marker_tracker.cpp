@@ -97,10 +97,11 @@ MarkerTracker::MarkerTracker(std::vector<MarkerBody> bodies, CameraModel camera,
     throw std::invalid_argument("MarkerTracker: camera without an image size");
   if (options_.window < 5 || options_.window % 2 == 0 || options_.max_level < 0 ||
       options_.fb_threshold <= 0 || options_.min_inlier_corners < 3 ||
-      options_.min_inlier_corners > 4 || options_.redetect_every < 0)
+      options_.min_inlier_corners > 4 || options_.redetect_every < 0 || options_.lost_patience < 0 ||
+      options_.lost_redetect_every < 0)
     throw std::invalid_argument(
         "MarkerTracker: window odd >= 5, max_level >= 0, fb_threshold > 0, "
-        "min_inlier_corners 3 or 4, redetect_every >= 0");
+        "min_inlier_corners 3 or 4, redetect_every, lost_patience, lost_redetect_every >= 0");
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     if (bodies_[b].dictionary != detector_.dictionary())
       throw std::invalid_argument("MarkerTracker: bodies " + bodies_.front().name + " and " +
@@ -112,12 +113,14 @@ MarkerTracker::MarkerTracker(std::vector<MarkerBody> bodies, CameraModel camera,
   }
   dictionary_ = cv::aruco::getPredefinedDictionary(arucoDictionaryId(detector_.dictionary()));
   last_pose_.assign(bodies_.size(), std::nullopt);
+  frames_untracked_.assign(bodies_.size(), 0);
 }
 
 void MarkerTracker::reset() {
   prev_pyramid_.clear();
   tracks_.clear();
   last_pose_.assign(bodies_.size(), std::nullopt);
+  frames_untracked_.assign(bodies_.size(), 0);
   frame_index_ = 0;
 }
 
@@ -301,11 +304,16 @@ TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
   // 4. Re-detection.
   const bool scheduled = frame_index_ == 0 || tracks.empty() ||
                          (options_.redetect_every > 0 && frame_index_ % options_.redetect_every == 0);
+  const auto bodyTracked = [&](std::size_t b) {
+    for (const BodyMarker& bm : bodies_[b].markers)
+      if (tracks.count(bm.id)) return true;
+    return false;
+  };
   bool full = scheduled;
   for (std::size_t b = 0; b < bodies_.size() && !full; ++b) {
-    bool any = false;
-    for (const BodyMarker& bm : bodies_[b].markers) any = any || tracks.count(bm.id);
-    full = !any;
+    const long n = frames_untracked_[b];
+    full = !bodyTracked(b) && (n < options_.lost_patience || options_.lost_redetect_every <= 1 ||
+                               (n - options_.lost_patience) % options_.lost_redetect_every == 0);
   }
   std::vector<MarkerObservation> detections;
   if (full) {
@@ -431,6 +439,7 @@ TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
     output.markers.push_back(tm);
     if (tm.state != TrackState::Lost) output.observations.push_back(tm.observation);
   }
+  for (std::size_t b = 0; b < bodies_.size(); ++b) frames_untracked_[b] = bodyTracked(b) ? 0 : frames_untracked_[b] + 1;
   tracks_ = std::move(tracks);
   prev_pyramid_ = std::move(pyramid);
   ++frame_index_;

@@ -14,10 +14,13 @@
 //     marker's bits are read back at the tracked corners and must decode to its own id in
 //     its own orientation (a wrong track onto another marker or the background is dropped).
 //  4. Re-detection with MarkerDetector: on the whole image on the first frame, every
-//     redetect_every frames and whenever a body has no tracked marker; otherwise in a region
-//     of interest around each marker of a body that is not tracked but predicted visible
-//     (projected with the body's last pose). Detections start tracks for markers that are
-//     not tracked; a scheduled re-detection also replaces (re-anchors) the tracked ones.
+//     redetect_every frames and whenever a body has no tracked marker (for its first
+//     lost_patience frames without one, then every lost_redetect_every frames: a body out of
+//     view, as a driver beyond one camera of a stereo pair, is not searched for in every
+//     frame); otherwise in a region of interest around each marker of a body that is not
+//     tracked but predicted visible (projected with the body's last pose). Detections start
+//     tracks for markers that are not tracked; a scheduled re-detection also replaces
+//     (re-anchors) the tracked ones.
 //  5. Per body: when all its markers were tracked, LM from the last pose over their corners;
 //     otherwise (or when a marker then reprojects badly) estimateBodyPose on its markers'
 //     observations with the last pose as prior (which resolves IPPE's ambiguity without
@@ -79,6 +82,11 @@ struct MarkerTrackerOptions {
   double max_id_bit_errors = 0.1;  // fraction of the marker's inner bits
   // Step 4.
   int redetect_every = 10;      // frames; 0: only when needed
+  // A body none of whose markers is tracked: the whole image every frame for its first
+  // lost_patience frames without one (it just left view, or the camera resumed after a
+  // transit), then every lost_redetect_every frames (0 or 1: every frame).
+  int lost_patience = 10;       // frames
+  int lost_redetect_every = 4;  // frames
   double roi_margin = 0.6;      // ROI = projected marker's box grown by this x its size
   int roi_min_padding = 12;     // px
   // A body's marker is predicted visible when its face normal makes an angle below this
@@ -164,6 +172,7 @@ class MarkerTracker {
   std::vector<cv::Mat> prev_pyramid_;
   std::map<int, Track> tracks_;   // id -> current track
   std::vector<std::optional<geom::Pose>> last_pose_;
+  std::vector<long> frames_untracked_;  // per body: consecutive frames without a tracked marker
   long frame_index_ = 0;
 };
 

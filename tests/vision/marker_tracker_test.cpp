@@ -80,8 +80,11 @@ TEST_F(MarkerTrackerTest, ForwardBackwardCheckRejectsALocallyPerturbedCorner) {
         }
       EXPECT_EQ(m.fb_inliers, 3);
       if (min_inliers == 4) {
+        // Lost by the FB check; or, when the region-of-interest re-detection finds the
+        // damaged marker again, by the body pose its bad corner disagrees with.
         EXPECT_EQ(m.state, TrackState::Lost) << "trial " << trial;
-        EXPECT_EQ(m.reason, LostReason::ForwardBackward) << "trial " << trial;
+        EXPECT_TRUE(m.reason == LostReason::ForwardBackward || m.reason == LostReason::PoseOutlier)
+            << "trial " << trial << ": " << toString(m.reason);
       } else {
         // Three inliers suffice: the fourth corner from their affine map, then refined.
         EXPECT_EQ(m.state, TrackState::Tracked) << "trial " << trial << ": " << toString(m.reason);
@@ -170,7 +173,7 @@ TEST_F(MarkerTrackerTest, OccludedMarkerIsLostAndRecoveredOnReappearance) {
   for (int redetect_every : {0, 10}) {
     MarkerTrackerOptions opt;
     opt.redetect_every = redetect_every;
-    // Only the body in view (a body out of view makes every frame a full detection).
+    // Only the body in view (a body out of view makes frames full detections).
     MarkerTracker tracker({test::cellBodies().front()}, cam, opt);
     const int id = 0;
     int recovered_at = -1;
@@ -266,6 +269,39 @@ TEST_F(MarkerTrackerTest, FastJumpCausesRedetectionNotAWrongTrack) {
   }
 }
 
+// Two drivers out of view for frames [0, 40), then in view: the whole image is searched
+// every frame for the first lost_patience frames, then every lost_redetect_every frames
+// only (the mandrel adaptor tracked meanwhile), and the drivers are found within
+// lost_redetect_every frames of coming into view.
+TEST_F(MarkerTrackerTest, BodyOutOfViewIsSearchedForEveryFewFrames) {
+  const std::vector<test::AdaptorMotion> all = test::cellMotions(0.01, 3 * kDeg);
+  const std::vector<test::AdaptorMotion> mandrel{all.front()};
+  MarkerTrackerOptions opt;
+  opt.redetect_every = 0;
+  opt.lost_patience = 10;
+  opt.lost_redetect_every = 4;
+  MarkerTracker tracker(test::cellBodies(), cam, opt);
+  int full_while_out = 0, found_at = -1;
+  for (int k = 0; k < 50; ++k) {
+    const bool in_view = k >= 40;
+    const sim::Frame f = render(in_view ? all : mandrel, k / 20.0, 400 + k);
+    const TrackerOutput o = tracker.update(f.image, k / 20.0);
+    ASSERT_TRUE(o.body("mandrel_adaptor")->pose.ok) << "frame " << k;
+    if (k < opt.lost_patience) EXPECT_TRUE(o.full_detection) << "frame " << k;
+    if (!in_view) {
+      EXPECT_EQ(o.body("driver_A")->state, TrackState::Lost);
+      if (k >= opt.lost_patience) full_while_out += o.full_detection;
+    } else if (found_at < 0 && o.body("driver_A")->state != TrackState::Lost &&
+               o.body("driver_B")->state != TrackState::Lost) {
+      found_at = k;
+      EXPECT_TRUE(o.full_detection);
+    }
+  }
+  EXPECT_EQ(full_while_out, (40 - opt.lost_patience + opt.lost_redetect_every - 1) / opt.lost_redetect_every);
+  ASSERT_GE(found_at, 40);
+  EXPECT_LT(found_at, 40 + opt.lost_redetect_every);
+}
+
 TEST_F(MarkerTrackerTest, ResetForgetsTracksAndStatesAreReported) {
   const auto motion = mandrelOnly();
   MarkerTracker tracker(test::cellBodies(), cam);
@@ -305,6 +341,9 @@ TEST_F(MarkerTrackerTest, InvalidInputIsRejected) {
   EXPECT_THROW(MarkerTracker(test::cellBodies(), cam, bad), std::invalid_argument);
   bad = {};
   bad.min_inlier_corners = 2;
+  EXPECT_THROW(MarkerTracker(test::cellBodies(), cam, bad), std::invalid_argument);
+  bad = {};
+  bad.lost_redetect_every = -1;
   EXPECT_THROW(MarkerTracker(test::cellBodies(), cam, bad), std::invalid_argument);
 }
 
