@@ -344,7 +344,14 @@ struct Executor::Impl {
     geom::PoseError e{INFINITY, INFINITY};
     // Converged when the median error over the last settle_frames camera frames is within
     // tolerance (single frames scatter by about the tolerance).
-    std::vector<double> ep, er;
+    // The views' errors and, for an arm commanded with the run's rigid fit, the fused ones
+    // (settle_verdict.hpp), over the last settle_frames frames.
+    std::vector<double> ep, er, fp, fr;
+    const auto push = [&](std::vector<double>& v, double x) {
+      v.push_back(x);
+      if (static_cast<int>(v.size()) > opt.settle_frames) v.erase(v.begin());
+    };
+    const double w_rigid = corr[arm].rigidWeight();
     long seq = last_seq;
     while (true) {
       commandTool(arm, T_c_tool, opt.control_period);
@@ -354,9 +361,15 @@ struct Executor::Impl {
       if (seen && last_seq != seq) {
         seq = last_seq;
         const geom::PoseError f = geom::poseError(*seen, T_c_tool);
-        ep.push_back(f.translation);
-        er.push_back(f.rotation);
-        if (static_cast<int>(ep.size()) > opt.settle_frames) ep.erase(ep.begin()), er.erase(er.begin());
+        push(ep, f.translation);
+        push(er, f.rotation);
+        if (w_rigid > 0 && corr[arm].samples() > 0) {
+          const geom::Pose T_c_rigid =
+              corr[arm].predictRigid(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]);
+          const geom::PoseError g = geom::poseError(geom::interpolate(*seen, T_c_rigid, w_rigid), T_c_tool);
+          push(fp, g.translation);
+          push(fr, g.rotation);
+        }
         if (static_cast<int>(ep.size()) == opt.settle_frames) {
           e = {median(ep), median(er)};
           SettleState st;
@@ -371,6 +384,7 @@ struct Executor::Impl {
             corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]), T_c_tool);
         SettleState st;
         st.seen = e;
+        if (static_cast<int>(fp.size()) == opt.settle_frames) st.fused = {median(fp), median(fr)};
         st.kinematic = ek;
         st.correction_samples = corr[arm].samples();
         st.rejected_in_a_row = corr[arm].rejectedInARow();
@@ -379,10 +393,15 @@ struct Executor::Impl {
             st, {tol_p, tol_r, soft_factor, opt.correction_gate.min_samples, opt.settle_frames});
         if (v == SettleVerdict::CarriedOn) return e.translation;
         if (v == SettleVerdict::ByKinematics) return ek.translation;
+        if (v == SettleVerdict::ByFusion) return st.fused.translation;
+        const std::string fused = std::isfinite(st.fused.translation)
+                                      ? fmt::format(", {:.3f} mm, {:.2f} deg fused with the run's fit",
+                                                    1e3 * st.fused.translation, st.fused.rotation * kDeg)
+                                      : "";
         throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target, "
-                                                 "{:.3f} mm by its joints (tolerance {:.3f} mm, {:.2f} deg)",
+                                                 "{:.3f} mm by its joints{} (tolerance {:.3f} mm, {:.2f} deg)",
                                                  nameOf(arm), 1e3 * e.translation, e.rotation * kDeg,
-                                                 1e3 * ek.translation, 1e3 * tol_p, tol_r * kDeg)};
+                                                 1e3 * ek.translation, fused, 1e3 * tol_p, tol_r * kDeg)};
       }
     }
   }

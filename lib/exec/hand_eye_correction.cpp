@@ -45,6 +45,10 @@ geom::Pose HandEyeCorrection::predict(const geom::Pose& T_r_ee, const geom::Pose
   return commandE() * T_c_r_ * T_r_ee * T_ee_x;
 }
 
+geom::Pose HandEyeCorrection::predictRigid(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
+  return rigidE() * T_c_r_ * T_r_ee * T_ee_x;
+}
+
 Eigen::Matrix3d HandEyeCorrection::predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const {
   return R_mean_.toRotationMatrix() * (T_c_r_ * T_r_ee * T_ee_x).linear();
 }

@@ -80,6 +80,9 @@ class HandEyeCorrection {
   geom::Pose flangeFor(const geom::Pose& T_c_x, const geom::Pose& T_ee_x) const;
   // Where x is predicted in the camera for a flange pose (the model with the correction).
   geom::Pose predict(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
+  // The same with rigidE() alone.
+  geom::Pose predictRigid(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
+  double rigidWeight() const { return rigid_weight_; }
   // The mean rotation of E over every accepted sample (identity before the first).
   const Eigen::Quaterniond& meanRotation() const { return R_mean_; }
   // x's orientation in c for a flange pose, with the mean rotation: R_c_x.

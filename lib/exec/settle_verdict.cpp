@@ -12,6 +12,8 @@ SettleVerdict settleVerdict(const SettleState& s, const SettleTolerance& tol) {
   if (s.correction_samples >= tol.min_samples && s.rejected_in_a_row >= tol.settle_frames &&
       within(s.kinematic, 1.0))
     return SettleVerdict::ByKinematics;
+  if (s.correction_samples >= tol.min_samples && within(s.fused, tol.soft_factor > 0 ? tol.soft_factor : 1.0))
+    return SettleVerdict::ByFusion;
   return SettleVerdict::NotConverged;
 }
 

@@ -3,8 +3,8 @@
 // z_i = Phi^-1((i + 0.5) / 2^16) indexed by the 16-bit words of a SplitMix64 stream (four
 // samples per 64-bit draw). The distribution is the standard normal quantised to 65536
 // values of equal probability (|z| <= 4.33; mean 0, variance 1 - 2e-5); a stream is fixed by
-// its seed. About 4x as fast as cv::RNG's ziggurat, which is most of a rendered frame's
-// noise cost.
+// its seed. About 5x as fast as cv::RNG's normal fill (bench_render's BM_Noise*), which
+// was most of a rendered frame's post-processing.
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -1,10 +1,12 @@
 // The renderer on the cell's scene: driver A holding the needle near the sewing pose, the
 // mandrel adaptor and mandrel on robot C's flange behind it, one 640 x 480 frame (3x
 // supersampling, default noise model), a stereo pair, and a stereo pair as the simulated
-// cell's camera renders it (2x supersampling, jittered samples).
+// cell's camera renders it (2x supersampling, jittered samples); and the image noise alone,
+// one 640 x 480 field of N(0, 1) from the renderer's table stream against cv::RNG's.
 // Run: build/tests/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "sim/normal_table.hpp"
 #include "support/needle_scenes.hpp"
 
 namespace {
@@ -55,7 +57,29 @@ void BM_RenderStereoPairSimCamera(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
 }
 
+void BM_NoiseNormalStream(benchmark::State& state) {
+  cv::Mat noise(480, 640, CV_32F);
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    sim::NormalStream stream(++seed);
+    for (float* p = noise.ptr<float>(), *end = p + noise.total(); p != end; ++p) *p = stream.next();
+    benchmark::DoNotOptimize(noise.data);
+  }
+}
+
+void BM_NoiseCvRng(benchmark::State& state) {
+  cv::Mat noise(480, 640, CV_32F);
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    cv::RNG rng(++seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 1);
+    benchmark::DoNotOptimize(noise.data);
+  }
+}
+
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderStereoPairSimCamera)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderStereoPair)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NoiseNormalStream)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NoiseCvRng)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -155,6 +155,13 @@ TEST(HandEyeCorrection, RigidWeightCommandsWithTheRunsFit) {
     }
     EXPECT_LT(geom::poseError(half.commandE(), geom::interpolate(half.E(), half.rigidE(), 0.5)).translation, 1e-12);
     EXPECT_LT(geom::poseError(running.commandE(), running.E()).translation, 1e-12);
+    // predict and predictRigid: the model with commandE and with rigidE.
+    const geom::Pose T_r_ee = randomPose(rng, 0.3, 0.5);
+    EXPECT_LT(geom::poseError(half.predict(T_r_ee, T_ee_b), half.commandE() * T_c_r * T_r_ee * T_ee_b).translation, 1e-12);
+    EXPECT_LT(geom::poseError(half.predictRigid(T_r_ee, T_ee_b), half.rigidE() * T_c_r * T_r_ee * T_ee_b).translation,
+              1e-12);
+    EXPECT_LT(geom::poseError(rigid.predict(T_r_ee, T_ee_b), rigid.predictRigid(T_r_ee, T_ee_b)).translation, 1e-12);
+    EXPECT_EQ(half.rigidWeight(), 0.5);
     // The body commanded to a target near the last pose: where the true arm puts it.
     const geom::Pose target = T_c_r_true * randomPose(rng, 0.3, 0.5) * T_ee_b;
     const auto miss = [&](const HandEyeCorrection& c) -> Eigen::Vector3d {

@@ -1,6 +1,8 @@
 // The settle's verdict: converged on the views; carried on with a small miss; passed by
-// the kinematics only when E is established and its gate left the last views out; not
-// converged otherwise (a servo that cannot reach, views that E accepts and that disagree).
+// the kinematics only when E is established and its gate left the last views out; passed by
+// the views fused with the run's rigid fit (the estimate the arm is commanded with) when E
+// is established and that fusion is within tolerance; not converged otherwise (a servo that
+// cannot reach, views that E accepts and that disagree with the fusion as well).
 #include "exec/settle_verdict.hpp"
 
 #include <gtest/gtest.h>
@@ -68,6 +70,44 @@ TEST(SettleVerdict, EveryConditionOfTheKinematicPassIsNeeded) {
   s = outlierViews();
   s.kinematic = {0.00001, 0.8 * kDeg};
   EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+}
+
+// D, seed 107, slot 9 at P1's end: A seen 1.07 mm and 0.55 deg off (views biased in that
+// pose, E accepting them), where its joints and the command's blend put it on target.
+SettleState biasedViewsAccepted() {
+  SettleState s;
+  s.seen = {0.00107, 0.55 * kDeg};
+  s.kinematic = {0.0, 0.0};
+  s.fused = {0.00025, 0.2 * kDeg};
+  s.correction_samples = 3000;
+  s.rejected_in_a_row = 0;
+  s.timed_out = true;
+  return s;
+}
+
+TEST(SettleVerdict, ViewsFusedWithTheRigidFitPassWhenEIsEstablished) {
+  EXPECT_EQ(settleVerdict(biasedViewsAccepted(), tolerance()), SettleVerdict::ByFusion);
+  SettleState s = biasedViewsAccepted();
+  s.fused = {INFINITY, INFINITY};  // an arm without the rigid fit (C)
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  s = biasedViewsAccepted();
+  s.timed_out = false;
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::Waiting);
+  s = biasedViewsAccepted();
+  s.correction_samples = 9;
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  // Within soft_factor x the tolerance when carrying on is allowed, within it otherwise.
+  s = biasedViewsAccepted();
+  s.fused = {0.0011, 0.2 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  s.fused = {0.0009, 2.6 * kDeg};
+  EXPECT_EQ(settleVerdict(s, tolerance()), SettleVerdict::NotConverged);
+  SettleTolerance strict = tolerance();
+  strict.soft_factor = 0;
+  s = biasedViewsAccepted();
+  EXPECT_EQ(settleVerdict(s, strict), SettleVerdict::NotConverged);
+  s.fused = {0.00019, 0.4 * kDeg};
+  EXPECT_EQ(settleVerdict(s, strict), SettleVerdict::ByFusion);
 }
 
 }  // namespace

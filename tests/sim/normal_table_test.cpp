@@ -18,8 +18,9 @@ TEST(NormalTable, QuantileInvertsTheNormalCdf) {
   for (double p : {1e-12, 1e-6, 0.001, 0.02, 0.02425, 0.1, 0.3, 0.5, 0.7, 0.97575, 0.999, 1 - 1e-9}) {
     const double x = normalQuantile(p);
     EXPECT_NEAR(phi(x), p, 1e-14 + 1e-9 * p) << p;
-    if (p >= 1e-6 && p <= 1 - 1e-6)  // (1 - p is exact enough to compare the tails)
+    if (p >= 1e-6 && p <= 1 - 1e-6) {  // (1 - p is exact enough to compare the tails)
       EXPECT_NEAR(normalQuantile(1 - p), -x, 1e-7 * (1 + std::abs(x))) << p;
+    }
   }
   EXPECT_NEAR(normalQuantile(0.975), 1.959963984540054, 1e-12);
   EXPECT_NEAR(normalQuantile(0.5), 0.0, 1e-15);
@@ -30,7 +31,9 @@ TEST(NormalTable, TableIsTheSymmetricQuantisedNormal) {
   const NormalTable& t = NormalTable::instance();
   double sum = 0, sum2 = 0;
   for (std::size_t i = 0; i < NormalTable::kSize; ++i) {
-    if (i > 0) EXPECT_LT(t[static_cast<std::uint16_t>(i - 1)], t[static_cast<std::uint16_t>(i)]);
+    if (i > 0) {
+      EXPECT_LT(t[static_cast<std::uint16_t>(i - 1)], t[static_cast<std::uint16_t>(i)]);
+    }
     EXPECT_FLOAT_EQ(t[static_cast<std::uint16_t>(i)], -t[static_cast<std::uint16_t>(NormalTable::kSize - 1 - i)]);
     sum += t[static_cast<std::uint16_t>(i)];
     sum2 += t[static_cast<std::uint16_t>(i)] * t[static_cast<std::uint16_t>(i)];
