@@ -14,17 +14,24 @@ constexpr double kDeg = M_PI / 180;
 
 SettleTolerance tolerance() { return {0.0002, 0.5 * kDeg, 5.0, 10, 5}; }
 
-// A settle that timed out: the views 1.4 mm off (as at a hand-over where the other driver
-// hides part of A's adaptor), the arm at its target by its joints, E established, the last
-// eight views rejected.
-SettleState outlierViews() {
+// A settle whose time is up.
+SettleState timedOut(geom::PoseError seen, geom::PoseError kinematic, geom::PoseError fused, int samples,
+                     int rejected_in_a_row) {
   SettleState s;
-  s.seen = {0.0014, 0.6 * kDeg};
-  s.kinematic = {0.00001, 0.01 * kDeg};
-  s.correction_samples = 400;
-  s.rejected_in_a_row = 8;
+  s.seen = seen;
+  s.kinematic = kinematic;
+  s.fused = fused;
+  s.correction_samples = samples;
+  s.rejected_in_a_row = rejected_in_a_row;
   s.timed_out = true;
   return s;
+}
+
+// The views 1.4 mm off (as at a hand-over where the other driver hides part of A's
+// adaptor), the arm at its target by its joints, E established, the last eight views
+// rejected; no fusion (as for an arm commanded with E alone).
+SettleState outlierViews() {
+  return timedOut({0.0014, 0.6 * kDeg}, {0.00001, 0.01 * kDeg}, {INFINITY, INFINITY}, 400, 8);
 }
 
 TEST(SettleVerdict, ViewsWithinToleranceConvergeAtOnce) {
@@ -75,14 +82,7 @@ TEST(SettleVerdict, EveryConditionOfTheKinematicPassIsNeeded) {
 // D, seed 107, slot 9 at P1's end: A seen 1.07 mm and 0.55 deg off (views biased in that
 // pose, E accepting them), where its joints and the command's blend put it on target.
 SettleState biasedViewsAccepted() {
-  SettleState s;
-  s.seen = {0.00107, 0.55 * kDeg};
-  s.kinematic = {0.0, 0.0};
-  s.fused = {0.00025, 0.2 * kDeg};
-  s.correction_samples = 3000;
-  s.rejected_in_a_row = 0;
-  s.timed_out = true;
-  return s;
+  return timedOut({0.00107, 0.55 * kDeg}, {0.0, 0.0}, {0.00025, 0.2 * kDeg}, 3000, 0);
 }
 
 TEST(SettleVerdict, ViewsFusedWithTheRigidFitPassWhenEIsEstablished) {
