@@ -181,6 +181,13 @@ StitchTracker::Event StitchTracker::update(double t, const geom::Pose& T_m_n) {
       StitchRecord& r = records_.back();
       if (any_below) {
         checkBody(r, pts, heights);
+        // The tip going back under the fabric while the needle is still through it (it came
+        // out early, P1's path being shallow there): the stitch goes on, and its exit is
+        // where the tip comes out next.
+        if (prev_height_ >= 0 && h_tip < 0) {
+          state_ = State::TipIn;
+          ++r.rebites;
+        }
       } else {
         r.through = true;
         r.t_through = t;

@@ -43,6 +43,9 @@ struct StitchRecord {
   // The tip came back out through its own entry hole (within a wire diameter of it): no
   // stitch, unless the tip goes in again there (the record then continues).
   bool withdrawn = false;
+  // The tip went back under the fabric after an exit while the needle was still through it
+  // (each time): the record goes on, entry kept, exit the last one.
+  int rebites = 0;
   bool entry_in_slot = false;
   bool misses_slot = false;
   bool touches = false;

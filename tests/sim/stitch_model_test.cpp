@@ -259,6 +259,42 @@ TEST_F(StitchModelTest, TipTouchingThenPiercingTheSameHoleIsOneStitch) {
   EXPECT_TRUE(tracker.records()[1].through);
 }
 
+// A tip that comes out early, 0.7 mm after its entry on the wire's near side, and goes back
+// under the fabric while the needle is still through it (the needle lowered by 0.9 mm), then
+// out beyond the wire (B, seed 7, slot 23: P1's shallow start): one stitch from the first
+// entry to the last exit, across the wire.
+TEST_F(StitchModelTest, TipGoingBackInBeforeTheNeedleIsThroughContinuesTheStitch) {
+  const int slot = 3;
+  const geom::Pose& T_m_s = fabric.slots()[fabric.slotIndex(slot)].T_m_s;
+  const double a0 = -0.0016, h1 = std::sqrt(needle.radius * needle.radius - 0.00035 * 0.00035), drop = 0.0009;
+  StitchTracker tracker(fabric, needle);
+  int k = 0;
+  const auto at = [&](double psi, double h) {
+    tracker.update(++k * 1e-3, T_m_s * test::T_s_n_sweep(a0, 0, h, psi, needle.arc));
+  };
+  double psi = -M_PI / 2;
+  for (; psi < 0.5 && !(tracker.active() && tracker.records().back().exited); psi += 0.0005) at(psi, h1);
+  ASSERT_EQ(tracker.records().size(), 1u);
+  const StitchRecord& r = tracker.records().back();
+  ASSERT_TRUE(r.exited);
+  ASSERT_FALSE(r.withdrawn);
+  EXPECT_NEAR((T_m_s.inverse() * r.exit_m).x() - (T_m_s.inverse() * r.entry_m).x(), 0.0007, 2e-6);
+  EXPECT_FALSE(r.straddles);
+  for (double d = 0; d <= drop; d += drop / 100) at(psi, h1 - d);
+  EXPECT_EQ(r.rebites, 1);
+  for (; psi < -M_PI / 2 + 2.1 * M_PI && !r.through; psi += 0.0005) at(psi, h1 - drop);
+  ASSERT_EQ(tracker.records().size(), 1u);
+  EXPECT_TRUE(r.through);
+  const double half = std::sqrt(needle.radius * needle.radius - (h1 - drop) * (h1 - drop));
+  EXPECT_LT((r.entry_m - T_m_s * Eigen::Vector3d(a0 - 0.00035, 0, 0)).norm(), 2e-6);
+  EXPECT_LT((r.exit_m - T_m_s * Eigen::Vector3d(a0 + half, 0, 0)).norm(), 2e-6);
+  EXPECT_TRUE(r.straddles);
+  EXPECT_FALSE(r.misses_slot);
+  EXPECT_NEAR(r.geometric_size, half + 0.00035, 2e-6);
+  const StitchScore score = scoreStitch(&r, 1, false);
+  EXPECT_TRUE(score.success) << score.detail;
+}
+
 // A straight tip path descending obliquely at a slot, off its centre line by b: it enters
 // where it meets the cylinder, ring.R - sqrt(R^2 - b^2) below the slot frame's x-y plane
 // (the frame's y runs round the axis here), not where it crosses z_s = 0.
