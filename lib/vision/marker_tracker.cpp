@@ -112,8 +112,7 @@ MarkerTracker::MarkerTracker(std::vector<MarkerBody> bodies, CameraModel camera,
                                     " is on more than one body");
   }
   dictionary_ = cv::aruco::getPredefinedDictionary(arucoDictionaryId(detector_.dictionary()));
-  last_pose_.assign(bodies_.size(), std::nullopt);
-  frames_untracked_.assign(bodies_.size(), 0);
+  reset();
 }
 
 void MarkerTracker::reset() {
