@@ -20,6 +20,7 @@
 #include "sim/io.hpp"
 #include "sim/sim_cell.hpp"
 #include "sim/stitch_model.hpp"
+#include "vision/image_threads.hpp"
 #include "vision/io.hpp"
 
 namespace stentsew::cli {
@@ -72,7 +73,8 @@ class SimScorer : public exec::AttemptScorer {
 // --trace: per control period of a servoed reference, what the executor believed against the
 // simulator's truth, in the true slot frame (mm, deg): the slot as measured, the tool's
 // commanded pose against its true pose, the grip used against the true grip and, for
-// needle references, the needle's tip and centre as intended and as they truly are.
+// needle references, the needle's tip and centre as intended and as they truly are, and the true
+// needle's clearance from the slot's wire (wire_clear, mm, as the stitch model scores it).
 class SimTracer {
  public:
   // The program's slots are matched to the truth's by position (the plan numbers the slots
@@ -91,7 +93,7 @@ class SimTracer {
     obs_ << "t_exposure,t,phase,arm,dx_c,dy_c,dz_c,deg\n";
     out_ << "t,phase,arm,slot,slot_dx,slot_dy,slot_dz,slot_deg,tool_dx,tool_dy,tool_dz,tool_deg,grip_mm,grip_deg,"
             "tip_x,tip_y,tip_z,tip_true_x,tip_true_y,tip_true_z,centre_true_x,centre_true_y,centre_true_z,"
-            "centre_x,centre_y,centre_z,grip_err_x,grip_err_y,grip_err_z,grip_err_rx,grip_err_ry,grip_err_rz\n";
+            "centre_x,centre_y,centre_z,grip_err_x,grip_err_y,grip_err_z,grip_err_rx,grip_err_ry,grip_err_rz,wire_clear\n";
   }
   void operator()(const exec::TraceSample& ts) {
     const sim::SimWorld& w0 = *world_;
@@ -147,8 +149,20 @@ class SimTracer {
                           1e3 * g.translation, g.rotation * 180 / M_PI, tip.x(), tip.y(), tip.z(), tip_t.x(), tip_t.y(),
                           tip_t.z(), c_t.x(), c_t.y(), c_t.z(), c.x(), c.y(), c.z(), dp.x(), dp.y(), dp.z(), dr.x(),
                           dr.y(), dr.z());
+      // The true needle's clearance from the slot's wire (mm; as the stitch model scores it).
+      const sim::FabricModel& fabric = w.fabric();
+      const int i = fabric.slotIndex(slot->id);
+      if (i >= 0 && fabric.slots()[i].wire.size() >= 2) {
+        const geom::Pose T_m_n = w.T_w_m().inverse() * w.T_w_d(ts.arm) * T_d_n_true;
+        std::vector<Eigen::Vector3d> pts;
+        for (const Eigen::Vector3d& p : nm.arcPoints(64)) pts.push_back(T_m_n * p);
+        out_ << fmt::format(",{:.4f}", 1e3 * (fabric.wireDistance(i, pts) - fabric.slots()[i].wire_radius -
+                                              nm.wire_diameter / 2));
+      } else {
+        out_ << ",";
+      }
     } else {
-      out_ << ",,,,,,,,,,,,,,,,,,,,";
+      out_ << ",,,,,,,,,,,,,,,,,,,,,";
     }
     out_ << "\n";
   }
@@ -174,7 +188,7 @@ Run addRunCommand(CLI::App& app) {
   struct Args {
     std::string program, cell = "sim", report, resume, journal, noise, truth, mode = "full", trace, faults;
     unsigned seed = 1;
-    int stitches = -1, supersample = 2;
+    int stitches = -1, supersample = 2, threads = 0;
     bool puncture = false;
     std::vector<double> needle_offset;
   };
@@ -203,6 +217,9 @@ Run addRunCommand(CLI::App& app) {
   app.add_option("--sim-trace", a->trace,
                  "Simulated cell: write a CSV of the executor's belief against the ground truth at every control period "
                  "of a servoed reference (for diagnosis)");
+  app.add_option("--threads", a->threads,
+                 "Worker threads of the image processing (0: one per core). 1 when several runs share the cores")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--sim-supersample", a->supersample, "Simulated camera: renderer samples per pixel and axis")
       ->check(CLI::Range(1, 4));
   app.add_option("--sim-faults", a->faults,
@@ -210,6 +227,7 @@ Run addRunCommand(CLI::App& app) {
                  "or force sensor, refused commands, force spikes, camera dropouts, occluded markers; times on the "
                  "cell clock, the progress lines' t)");
   return [a](const Console& con) {
+    vision::setImageThreads(a->threads);
     // Everything is validated before anything moves.
     const program::Program prog = program::readProgram(a->program);
     const std::string program_sha = program::sha256File(a->program);

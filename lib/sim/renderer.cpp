@@ -315,6 +315,62 @@ float weave(double x, double y) {
   return static_cast<float>(0.9 + 0.15 * thread);
 }
 
+// Whether two renders draw an item alike: the same geometry and appearance, the pose
+// within `tol` (m; per rotation-matrix entry).
+bool nearPose(const geom::Pose& a, const geom::Pose& b, double tol) {
+  return (a.translation() - b.translation()).cwiseAbs().maxCoeff() <= tol &&
+         (a.linear() - b.linear()).cwiseAbs().maxCoeff() <= tol;
+}
+
+bool drawnAlike(const PrismAdaptorItem& a, const PrismAdaptorItem& b, double tol) {
+  if (a.body.name != b.body.name || a.body.dictionary != b.body.dictionary || a.faces != b.faces ||
+      a.across_flats != b.across_flats || a.length != b.length || a.plastic_albedo != b.plastic_albedo ||
+      a.body.markers.size() != b.body.markers.size())
+    return false;
+  for (std::size_t i = 0; i < a.body.markers.size(); ++i)
+    if (a.body.markers[i].id != b.body.markers[i].id || a.body.markers[i].length != b.body.markers[i].length ||
+        !nearPose(a.body.markers[i].T_b_mk, b.body.markers[i].T_b_mk, 0))
+      return false;
+  return nearPose(a.T_r_a, b.T_r_a, tol);
+}
+
+bool drawnAlike(const MandrelItem& a, const MandrelItem& b, double tol) {
+  return a.radius == b.radius && a.length == b.length && a.fabric_begin == b.fabric_begin &&
+         a.fabric_end == b.fabric_end && a.mandrel_albedo == b.mandrel_albedo &&
+         a.fabric_albedo == b.fabric_albedo && nearPose(a.T_r_m, b.T_r_m, tol);
+}
+
+bool drawnAlike(const DriverItem& a, const DriverItem& b, double tol) {
+  const vision::JawModel &ja = a.jaws, &jb = b.jaws;
+  if (ja.jaw_length != jb.jaw_length || ja.tip_overhang != jb.tip_overhang || ja.jaw_width != jb.jaw_width ||
+      ja.jaw_thickness != jb.jaw_thickness || ja.shaft_radius != jb.shaft_radius || a.opening != b.opening ||
+      a.shaft_length != b.shaft_length || a.jaw_albedo != b.jaw_albedo || a.needle.has_value() != b.needle.has_value())
+    return false;
+  if (a.needle) {
+    const vision::NeedleModel &na = a.needle->model, &nb = b.needle->model;
+    if (na.radius != nb.radius || na.arc != nb.arc || na.wire_diameter != nb.wire_diameter ||
+        !nearPose(a.needle->T_d_n, b.needle->T_d_n, tol))
+      return false;
+  }
+  return nearPose(a.T_r_d, b.T_r_d, tol);
+}
+
+// Item i of the order adaptors, mandrels, drivers drawn alike in both scenes (of one layout).
+bool drawnAlike(const Scene& a, const Scene& b, std::size_t i, double tol) {
+  if (i < a.adaptors.size()) return drawnAlike(a.adaptors[i], b.adaptors[i], tol);
+  i -= a.adaptors.size();
+  if (i < a.mandrels.size()) return drawnAlike(a.mandrels[i], b.mandrels[i], tol);
+  return drawnAlike(a.drivers[i - a.mandrels.size()], b.drivers[i - a.mandrels.size()], tol);
+}
+
+// The same items in the same order, lit and backed alike.
+bool sameLayout(const Scene& a, const Scene& b) {
+  return a.adaptors.size() == b.adaptors.size() && a.mandrels.size() == b.mandrels.size() &&
+         a.drivers.size() == b.drivers.size() && a.lighting.towards_light_c == b.lighting.towards_light_c &&
+         a.lighting.ambient == b.lighting.ambient && a.lighting.diffuse == b.lighting.diffuse &&
+         a.background == b.background;
+}
+
 }  // namespace
 
 const MarkerTruth* Frame::marker(int id) const {
@@ -353,9 +409,20 @@ struct Renderer::Cache {
   // Per-render buffers.
   cv::Mat radiance, depth, owner;  // CV_32F, CV_32F, CV_32S
   cv::Mat resampled, image;        // CV_32F: the canvas through the lens; at the output size
-  // Per canvas row, the columns [lo, hi] the last render may have drawn (lo > hi: none):
-  // only they are reset to the background for the next one. Empty: reset everything.
+  // Per canvas row, the columns [lo, hi] the last render may have drawn over its base (the
+  // static layer, or the background without one; lo > hi: none): only they are reset for
+  // the next one. Empty: reset everything.
   std::vector<int> drawn_lo, drawn_hi;
+  // The static layer: the background with the `layered` items (adaptors, mandrels, drivers
+  // in that order) drawn as in `layer_scene`, seen from layer_T_r_c. `still`: per item, the
+  // renders in a row it has stood still in (against prev_scene, the last render's).
+  bool layer_on = false;
+  cv::Mat layer_radiance, layer_depth, layer_owner;
+  std::vector<char> layered;
+  Scene layer_scene, prev_scene;
+  geom::Pose layer_T_r_c, prev_T_r_c;
+  bool have_prev = false;
+  std::vector<int> still;
 
   // Canvas sample (I, J) <-> undistorted pixel; normalised ray coordinates.
   // A tile of sample offsets within their cells, in samples (uniform in [-0.5, 0.5)),
@@ -659,21 +726,6 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     c.bg_params = scene.background;
     c.drawn_lo.clear();
   }
-  if (c.drawn_lo.empty()) {
-    c.background.copyTo(c.radiance);
-    c.depth.setTo(std::numeric_limits<float>::infinity());
-    c.owner.setTo(-1);
-  } else {
-    for (int J = 0; J < c.H; ++J) {
-      const int lo = c.drawn_lo[J], n = c.drawn_hi[J] - lo + 1;
-      if (n <= 0) continue;
-      std::copy_n(c.background.ptr<float>(J) + lo, n, c.radiance.ptr<float>(J) + lo);
-      std::fill_n(c.depth.ptr<float>(J) + lo, n, std::numeric_limits<float>::infinity());
-      std::fill_n(c.owner.ptr<int>(J) + lo, n, -1);
-    }
-  }
-  c.drawn_lo.assign(c.H, c.W);
-  c.drawn_hi.assign(c.H, -1);
   if (!c.jitter.empty()) {
     // The tile from another place in every render: a static scene's quantisation error
     // changes from frame to frame and averages out over frames.
@@ -686,6 +738,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   std::vector<Facet> facets;
   facets.reserve(1024);
   Builder builder{T_c_r, facets};
+  std::vector<std::size_t> item_end;  // item i's facets: [item_end[i - 1], item_end[i])
   std::vector<std::vector<cv::Mat>> bits(scene.adaptors.size());
   for (std::size_t k = 0; k < scene.adaptors.size(); ++k) {
     const PrismAdaptorItem& item = scene.adaptors[k];
@@ -712,10 +765,12 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       frame.markers.push_back(t);
     }
     builder.adaptor(item, bits[k], first);
+    item_end.push_back(facets.size());
   }
   for (std::size_t k = 0; k < scene.mandrels.size(); ++k) {
     frame.bodies.push_back({"mandrel" + std::to_string(k), T_c_r * scene.mandrels[k].T_r_m});
     builder.mandrel(scene.mandrels[k]);
+    item_end.push_back(facets.size());
   }
   for (const DriverItem& d : scene.drivers) {
     DriverTruth t;
@@ -730,6 +785,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     }
     frame.drivers.push_back(t);
     builder.driver(d);
+    item_end.push_back(facets.size());
   }
 
   // Rasterisation.
@@ -739,10 +795,10 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
                         scene.lighting.towards_light_c.normalized(), scene.lighting.ambient,
                         scene.lighting.diffuse};
   std::vector<Vector2d> poly;
-  for (std::size_t fi = 0; fi < facets.size(); ++fi) {
-    const Facet& f = facets[fi];
+  // One facet into the canvas buffers; `track`: the rows' drawn columns are recorded.
+  const auto drawFacet = [&](const Facet& f, cv::Mat& radiance, cv::Mat& depth, cv::Mat& owner, bool track) {
     const double no = f.n.dot(f.o);
-    if (f.cull && no >= 0) continue;  // facing away
+    if (f.cull && no >= 0) return;  // facing away
     double imin = 1e18, imax = -1e18, jmin = 1e18, jmax = -1e18;
     bool behind = false;
     poly.clear();
@@ -759,7 +815,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       jmin = std::min(jmin, J);
       jmax = std::max(jmax, J);
     }
-    if (behind) continue;
+    if (behind) return;
     // The facet projects to a convex polygon: per row of samples only the columns within
     // its extent over the row's band [J - 0.5, J + 0.5] (+1 sample) are stepped over, and
     // of them only those a sample may hit (by a margin of half a sample for the jitter and
@@ -800,7 +856,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
               i1 = std::min(c.W - 1, static_cast<int>(std::ceil(imax))),
               j0 = std::max(0, static_cast<int>(std::floor(jmin))),
               j1 = std::min(c.H - 1, static_cast<int>(std::ceil(jmax)));
-    if (i0 > i1 || j0 > j1) continue;
+    if (i0 > i1 || j0 > j1) return;
     const FacetPlane plane(f, no, loop);
     const SampleLoop::RowFn drawRow = SampleLoop::rowFn(f);
     for (int J = j0; J <= j1; ++J) {
@@ -808,19 +864,101 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       r.lo = i0, r.hi = i1;
       rowSpan(J, r);
       if (r.lo > r.hi) continue;
-      c.drawn_lo[J] = std::min(c.drawn_lo[J], r.lo);
-      c.drawn_hi[J] = std::max(c.drawn_hi[J], r.hi);
+      if (track) {
+        c.drawn_lo[J] = std::min(c.drawn_lo[J], r.lo);
+        c.drawn_hi[J] = std::max(c.drawn_hi[J], r.hi);
+      }
       r.y_row = (c.canvasToV(J) - cy) / fy;
       r.u_row0 = c.canvasToU(r.lo) - cx;
-      r.rad = c.radiance.ptr<float>(J);
-      r.dep = c.depth.ptr<float>(J);
-      r.own = c.owner.ptr<int>(J);
+      r.rad = radiance.ptr<float>(J);
+      r.dep = depth.ptr<float>(J);
+      r.own = owner.ptr<int>(J);
       if (!c.jitter.empty()) {
         r.jit = c.jitter.ptr<cv::Vec2f>((J + c.jitter_j0) % kJitterTile);
         r.jit_i = (r.from + c.jitter_i0) % kJitterTile;
       }
       (loop.*drawRow)(f, plane, r);
     }
+  };
+
+  // The static layer: which items are drawn from it, and whether it is drawn anew.
+  const std::size_t n_items = item_end.size();
+  const auto facetsOf = [&](std::size_t i) {
+    return std::make_pair(i == 0 ? std::size_t{0} : item_end[i - 1], item_end[i]);
+  };
+  std::vector<char> layered(n_items, 0);
+  bool redraw_base = c.drawn_lo.empty();
+  if (options_.static_layer) {
+    const double tol = options_.still_tolerance;
+    const bool same_view = c.have_prev && sameLayout(scene, c.prev_scene) && nearPose(T_r_c, c.prev_T_r_c, tol);
+    if (!same_view || c.still.size() != n_items) c.still.assign(n_items, 0);
+    else
+      for (std::size_t i = 0; i < n_items; ++i) c.still[i] = drawnAlike(scene, c.prev_scene, i, tol) ? c.still[i] + 1 : 0;
+    std::vector<char> want(n_items, 0);
+    for (std::size_t i = 0; i < n_items; ++i) want[i] = c.still[i] + 1 >= options_.still_renders;
+    // The layer stands while its items and the camera are where it drew them and no other
+    // item has come to rest.
+    bool keep = c.layer_on && sameLayout(scene, c.layer_scene) && nearPose(T_r_c, c.layer_T_r_c, tol) &&
+                c.layered.size() == n_items;
+    for (std::size_t i = 0; keep && i < n_items; ++i)
+      if (c.layered[i] ? !drawnAlike(scene, c.layer_scene, i, tol) : want[i]) keep = false;
+    if (!keep && (c.layer_on || std::find(want.begin(), want.end(), 1) != want.end())) {
+      c.layer_on = std::find(want.begin(), want.end(), 1) != want.end();
+      c.layered = want;
+      if (c.layer_on) {
+        c.background.copyTo(c.layer_radiance);
+        c.layer_depth.create(c.H, c.W, CV_32F);
+        c.layer_depth.setTo(std::numeric_limits<float>::infinity());
+        c.layer_owner.create(c.H, c.W, CV_32S);
+        c.layer_owner.setTo(-1);
+        for (std::size_t i = 0; i < n_items; ++i) {
+          if (!want[i]) continue;
+          const auto [first, last] = facetsOf(i);
+          for (std::size_t fi = first; fi < last; ++fi)
+            drawFacet(facets[fi], c.layer_radiance, c.layer_depth, c.layer_owner, false);
+        }
+        c.layer_scene = scene;
+        c.layer_T_r_c = T_r_c;
+      }
+      redraw_base = true;
+    }
+    if (c.layer_on) layered = c.layered;
+    c.prev_scene = scene;
+    c.prev_T_r_c = T_r_c;
+    c.have_prev = true;
+  }
+  // The base under this render's items: the layer (or the background), copied whole or
+  // over what the last render drew.
+  const cv::Mat& base = c.layer_on ? c.layer_radiance : c.background;
+  if (redraw_base) {
+    base.copyTo(c.radiance);
+    if (c.layer_on) {
+      c.layer_depth.copyTo(c.depth);
+      c.layer_owner.copyTo(c.owner);
+    } else {
+      c.depth.setTo(std::numeric_limits<float>::infinity());
+      c.owner.setTo(-1);
+    }
+  } else {
+    for (int J = 0; J < c.H; ++J) {
+      const int lo = c.drawn_lo[J], n = c.drawn_hi[J] - lo + 1;
+      if (n <= 0) continue;
+      std::copy_n(base.ptr<float>(J) + lo, n, c.radiance.ptr<float>(J) + lo);
+      if (c.layer_on) {
+        std::copy_n(c.layer_depth.ptr<float>(J) + lo, n, c.depth.ptr<float>(J) + lo);
+        std::copy_n(c.layer_owner.ptr<int>(J) + lo, n, c.owner.ptr<int>(J) + lo);
+      } else {
+        std::fill_n(c.depth.ptr<float>(J) + lo, n, std::numeric_limits<float>::infinity());
+        std::fill_n(c.owner.ptr<int>(J) + lo, n, -1);
+      }
+    }
+  }
+  c.drawn_lo.assign(c.H, c.W);
+  c.drawn_hi.assign(c.H, -1);
+  for (std::size_t i = 0; i < n_items; ++i) {
+    if (layered[i]) continue;
+    const auto [first, last] = facetsOf(i);
+    for (std::size_t fi = first; fi < last; ++fi) drawFacet(facets[fi], c.radiance, c.depth, c.owner, true);
   }
 
   // Marker visibility: visible samples over the projected area (pinhole canvas).

@@ -12,6 +12,13 @@
 // NoiseModel. Pixel (u, v) covers [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5] as in
 // CameraModel. Facets with a vertex closer than `near` to the camera are not drawn.
 //
+// Static layer (RenderOptions::static_layer): a renderer keeps the canvas of the items that
+// stood still (within still_tolerance of their pose in `still_renders` renders in a row, the
+// camera too) over the background, and draws only the others on a copy of it: during a
+// stitch the mandrel and a waiting driver are drawn once, not in every frame. The image is
+// that of the items at the poses the layer was drawn with (within still_tolerance, ~1e-4 px
+// at the cell's distances), sampled where that render's jitter put the samples.
+//
 // Ground truth (separately from the image): for every marker of every adaptor its four
 // corners projected with CameraModel::project (distorted pixels, OpenCV order), T_c_marker
 // and the fraction of its area that is visible (0 when facing away, occluded or out of
@@ -40,6 +47,9 @@ struct RenderOptions {
   NoiseModel noise;
   double near = 0.02;       // m
   int needle_truth_points = 10;  // the paper's needle model: 10 points along the arc
+  bool static_layer = true;
+  double still_tolerance = 1e-7;  // m, and rad per rotation-matrix entry
+  int still_renders = 3;          // renders at the same pose before an item joins the layer
 };
 
 struct MarkerTruth {

@@ -30,6 +30,9 @@ struct SimCameraOptions {
   int supersample = 2;  // renderer samples per pixel and axis
   // Jittered samples (RenderOptions::jitter): a real sensor integrates each pixel's area,
   // so a static scene's edges carry no quantisation bias that averaging frames keeps.
+  // Items at rest come from the renderer's static layer, sampled where the render that drew
+  // it put the samples: their error is random along an edge (a line fit over 30 px moves
+  // ~0.01 px), not the regular grid's shift of the whole edge by up to 1 / (2 supersample) px.
   bool jitter = true;
 };
 

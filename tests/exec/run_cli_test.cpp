@@ -106,12 +106,13 @@ TEST(RunCli, AnInterruptedRunLosesNoFinishedStitchAndResumes) {
 // --stitches limits what is sewn, not what the executor knows of the mandrel: the first
 // stitch of a one-stitch run is the first of a two-stitch run, byte for byte (full mode, so
 // the needle's presentation, which keeps clear of the whole mandrel, is in it).
+// ... and whatever number of threads the image processing has.
 TEST(RunCli, AStitchIsSewnTheSameWhicheverStitchesAreSewnWithIt) {
   const Fixture& f = fixture();
-  const auto firstEntry = [&](int stitches) {
-    const std::string dir = fresh("stitches" + std::to_string(stitches));
+  const auto firstEntry = [&](int stitches, const std::string& extra = "") {
+    const std::string dir = fresh("stitches" + std::to_string(stitches) + (extra.empty() ? "" : "-threads"));
     const auto r = runCli("run '" + f.program + "' --puncture-only --sim-supersample 1 --seed 5 --stitches " +
-                              std::to_string(stitches) + " --journal '" + dir + "/j.yaml'",
+                              std::to_string(stitches) + extra + " --journal '" + dir + "/j.yaml'",
                           dir);
     EXPECT_EQ(r.code, 0) << r.err;
     std::istringstream in(slurp(dir + "/j.yaml"));
@@ -121,9 +122,10 @@ TEST(RunCli, AStitchIsSewnTheSameWhicheverStitchesAreSewnWithIt) {
     ADD_FAILURE() << "no first stitch in " << dir << "/j.yaml";
     return std::string();
   };
-  const std::string one = firstEntry(1), two = firstEntry(2);
+  const std::string one = firstEntry(1), two = firstEntry(2), sequential = firstEntry(1, " --threads 1");
   EXPECT_FALSE(one.empty());
   EXPECT_EQ(one, two);
+  EXPECT_EQ(one, sequential);
 }
 
 TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
@@ -158,6 +160,7 @@ TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
       {"other journal", "run '" + f.program + "' --mode replay --resume '" + dir + "/other.journal.yaml'", 3,
        "another program"},
       {"bad mode", "run '" + f.program + "' --mode dance", 2, "mode"},
+      {"negative threads", "run '" + f.program + "' --mode replay --threads -2", 2, "threads"},
       {"bad truth", "run '" + f.program + "' --mode replay --truth '" + dir + "/none.truth.yaml'", 3, "none.truth.yaml"},
   };
   for (const auto& c : cases) {

@@ -501,6 +501,7 @@ TEST(Renderer, JitteredFramesAverageToTheAreaIntegral) {
     sim::RenderOptions o;
     o.supersample = s;
     o.jitter = jitter;
+    o.static_layer = false;  // the scene rests: with the layer every frame has the same samples
     o.noise = sim::NoiseModel::none();
     return o;
   };
@@ -540,3 +541,87 @@ TEST(Renderer, JitteredFramesAverageToTheAreaIntegral) {
 }
 
 }  // namespace
+
+// The cell's view at the sewing pose: the mandrel on robot C's flange with its axis across
+// the image through the sewing point, and driver A `shift` m beside it (the jaws as in
+// HeldNeedleIsDrawnAlongItsProjectedPoints, holding a needle).
+sim::Scene sewingScene(const Vector3d& mandrel_shift, const Vector3d& driver_shift) {
+  const cell::CellConfig& cfg = cellConfig();
+  const geom::Pose T_c_w = cfg.camera.T_w_c.inverse();
+  const Vector3d sew = T_c_w * cfg.T_w_sew.translation();
+  const Eigen::Matrix3d R_c_m = (Eigen::Matrix3d() << 0, 0, 1, 0, 1, 0, -1, 0, 0).finished();
+  const geom::Pose T_c_m = geom::makePose(R_c_m, sew + Vector3d(-0.05, 0, 0.012) + mandrel_shift);
+  sim::Scene scene;
+  sim::addMandrelOnFlange(scene, cfg, T_c_m * cfg.T_ee_m.inverse());
+  const Eigen::Matrix3d R_c_d = rotation(Vector3d(0, -40.0 * M_PI / 180, 0)) *
+                                (Eigen::Matrix3d() << 0, 0, -1, 0, 1, 0, 1, 0, 0).finished();
+  vision::NeedleModel needle;
+  sim::addDriver(scene, cfg, 0, geom::makePose(R_c_d, sew + Vector3d(0.01, -0.01, -0.01) + driver_shift),
+                 sim::HeldNeedle{needle, vision::T_d_n(needle, {})});
+  return scene;
+}
+
+// The static layer changes nothing a render shows (regular samples): while the mandrel
+// rests and the driver moves, after the mandrel moved and rests again, and when the driver
+// stops, every image and marker visibility is that of a renderer drawing everything anew.
+TEST(Renderer, StaticLayerDrawsWhatARendererWithoutItDraws) {
+  const vision::CameraModel cam = cellCamera();
+  sim::RenderOptions layered, anew;
+  anew.static_layer = false;
+  const sim::Renderer a(cam, layered), b(cam, anew);
+  Vector3d mandrel = Vector3d::Zero(), driver = Vector3d::Zero();
+  for (int k = 0; k < 14; ++k) {
+    if (k < 10) driver += Vector3d(0.0004, 0.0003, -0.0002);  // a servo step per frame
+    if (k == 6) mandrel += Vector3d(0.001, -0.0005, 0.0003);  // delivered elsewhere
+    const sim::Scene scene = sewingScene(mandrel, driver);
+    const sim::Frame fa = a.render(scene, geom::Pose::Identity(), 50 + k);
+    const sim::Frame fb = b.render(scene, geom::Pose::Identity(), 50 + k);
+    EXPECT_EQ(cv::norm(fa.image, fb.image, cv::NORM_INF), 0) << "frame " << k;
+    ASSERT_EQ(fa.markers.size(), fb.markers.size());
+    int seen = 0;
+    for (std::size_t m = 0; m < fa.markers.size(); ++m) {
+      EXPECT_EQ(fa.markers[m].visibility, fb.markers[m].visibility) << "frame " << k << " marker " << m;
+      seen += fa.markers[m].visibility > 0.5 ? 1 : 0;
+    }
+    EXPECT_GE(seen, 3) << "frame " << k;  // markers of both adaptors are in view
+  }
+}
+
+// Jittered samples: items at rest are drawn once, so a scene at rest renders the same image
+// (no noise) once its items have stood still for still_renders renders, where a renderer
+// without the layer samples every frame elsewhere; an item that moves is drawn anew.
+TEST(Renderer, StaticLayerKeepsTheSamplesOfItemsAtRest) {
+  const vision::CameraModel cam = cellCamera();
+  sim::RenderOptions layered;
+  layered.jitter = true;
+  layered.noise = sim::NoiseModel::none();
+  sim::RenderOptions anew = layered;
+  anew.static_layer = false;
+  const sim::Renderer a(cam, layered), b(cam, anew);
+  const sim::Scene rest = sewingScene(Vector3d::Zero(), Vector3d::Zero());
+  std::vector<cv::Mat> ia, ib;
+  for (int k = 0; k < 5; ++k) {
+    ia.push_back(a.render(rest, geom::Pose::Identity(), 10 + k).image);
+    ib.push_back(b.render(rest, geom::Pose::Identity(), 10 + k).image);
+  }
+  const int joined = layered.still_renders - 1;  // the first render drawn from the layer
+  EXPECT_GT(cv::norm(ia[joined - 1], ia[joined], cv::NORM_L1), 0);
+  for (int k = joined + 1; k < 5; ++k) EXPECT_EQ(cv::norm(ia[k], ia[joined], cv::NORM_INF), 0) << k;
+  for (int k = 1; k < 5; ++k) EXPECT_GT(cv::norm(ib[k], ib[k - 1], cv::NORM_L1), 0) << k;
+  // The driver moves on (0.5 mm per frame, its first move redraws the layer without it):
+  // its pixels change, and only they; a renderer without the layer changes the samples of
+  // the whole mandrel (its weave) as well.
+  cv::Mat pa, pb, da, db;
+  for (int k = 1; k <= 3; ++k) {
+    const sim::Scene moved = sewingScene(Vector3d::Zero(), Vector3d(0.0005 * k, 0, 0));
+    const cv::Mat fa = a.render(moved, geom::Pose::Identity(), 20 + k).image;
+    const cv::Mat fb = b.render(moved, geom::Pose::Identity(), 20 + k).image;
+    if (k == 3) {
+      cv::absdiff(fa, pa, da);
+      cv::absdiff(fb, pb, db);
+    }
+    pa = fa, pb = fb;
+  }
+  EXPECT_GT(cv::countNonZero(da > 20), 50);
+  EXPECT_LT(cv::countNonZero(da), cv::countNonZero(db) / 2);
+}
