@@ -39,6 +39,18 @@ class NormalStream {
     --left_;
     return table_[i];
   }
+  // The next four samples, as four next() calls give them (one draw when on a draw's first word).
+  void next4(float* out) {
+    if (left_ != 0) {
+      for (int k = 0; k < 4; ++k) out[k] = next();
+      return;
+    }
+    const std::uint64_t w = splitMix();
+    out[0] = table_[static_cast<std::uint16_t>(w)];
+    out[1] = table_[static_cast<std::uint16_t>(w >> 16)];
+    out[2] = table_[static_cast<std::uint16_t>(w >> 32)];
+    out[3] = table_[static_cast<std::uint16_t>(w >> 48)];
+  }
 
  private:
   std::uint64_t splitMix() {

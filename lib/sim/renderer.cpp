@@ -734,12 +734,50 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     c.jitter_j0 = static_cast<int>(g() % kJitterTile);
   }
 
-  // Ground truth and facets.
+  // The static layer: which items are drawn from it, and whether it is drawn anew (then
+  // with this render's samples).
+  const std::size_t n_items = scene.adaptors.size() + scene.mandrels.size() + scene.drivers.size();
+  std::vector<char> layered(n_items, 0);
+  bool redraw_base = c.drawn_lo.empty(), draw_layer = false;
+  if (options_.static_layer) {
+    const double tol = options_.still_tolerance;
+    const bool same_view = c.have_prev && sameLayout(scene, c.prev_scene) && nearPose(T_r_c, c.prev_T_r_c, tol);
+    if (!same_view || c.still.size() != n_items) c.still.assign(n_items, 0);
+    else
+      for (std::size_t i = 0; i < n_items; ++i) c.still[i] = drawnAlike(scene, c.prev_scene, i, tol) ? c.still[i] + 1 : 0;
+    std::vector<char> want(n_items, 0);
+    for (std::size_t i = 0; i < n_items; ++i) want[i] = c.still[i] + 1 >= options_.still_renders;
+    // The layer stands while its items and the camera are where it drew them and no other
+    // item has come to rest.
+    bool keep = c.layer_on && sameLayout(scene, c.layer_scene) && nearPose(T_r_c, c.layer_T_r_c, tol) &&
+                c.layered.size() == n_items;
+    for (std::size_t i = 0; keep && i < n_items; ++i)
+      if (c.layered[i] ? !drawnAlike(scene, c.layer_scene, i, tol) : want[i]) keep = false;
+    if (!keep && (c.layer_on || std::find(want.begin(), want.end(), 1) != want.end())) {
+      c.layer_on = std::find(want.begin(), want.end(), 1) != want.end();
+      c.layered = want;
+      if (c.layer_on) {
+        c.layer_scene = scene;
+        c.layer_T_r_c = T_r_c;
+        draw_layer = true;
+      }
+      redraw_base = true;
+    }
+    if (c.layer_on) layered = c.layered;
+    c.prev_scene = scene;
+    c.prev_T_r_c = T_r_c;
+    c.have_prev = true;
+  }
+
+  // Ground truth, and the facets of the items drawn in this render (every item's when the
+  // layer is drawn anew).
+  const auto drawn = [&](std::size_t i) { return draw_layer || !layered[i]; };
   std::vector<Facet> facets;
   facets.reserve(1024);
   Builder builder{T_c_r, facets};
   std::vector<std::size_t> item_end;  // item i's facets: [item_end[i - 1], item_end[i])
   std::vector<std::vector<cv::Mat>> bits(scene.adaptors.size());
+  std::vector<double> marker_length;  // m, of frame.markers[i]
   for (std::size_t k = 0; k < scene.adaptors.size(); ++k) {
     const PrismAdaptorItem& item = scene.adaptors[k];
     if (static_cast<int>(item.body.markers.size()) != item.faces)
@@ -763,13 +801,14 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       for (int i = 0; i < 4; ++i) t.corners[i] = camera_.project(T_c_a * corners[i]);
       t.facing = t.T_c_marker.linear().col(2).dot(-t.T_c_marker.translation()) > 0;
       frame.markers.push_back(t);
+      marker_length.push_back(mk.length);
     }
-    builder.adaptor(item, bits[k], first);
+    if (drawn(k)) builder.adaptor(item, bits[k], first);
     item_end.push_back(facets.size());
   }
   for (std::size_t k = 0; k < scene.mandrels.size(); ++k) {
     frame.bodies.push_back({"mandrel" + std::to_string(k), T_c_r * scene.mandrels[k].T_r_m});
-    builder.mandrel(scene.mandrels[k]);
+    if (drawn(scene.adaptors.size() + k)) builder.mandrel(scene.mandrels[k]);
     item_end.push_back(facets.size());
   }
   for (const DriverItem& d : scene.drivers) {
@@ -783,8 +822,8 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       for (const Vector3d& p : d.needle->model.arcPoints(options_.needle_truth_points))
         t.needle_points.push_back(camera_.project(T_c_n * p));
     }
+    if (drawn(item_end.size())) builder.driver(d);
     frame.drivers.push_back(t);
-    builder.driver(d);
     item_end.push_back(facets.size());
   }
 
@@ -881,51 +920,22 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     }
   };
 
-  // The static layer: which items are drawn from it, and whether it is drawn anew.
-  const std::size_t n_items = item_end.size();
+  // The layer drawn anew: the background with its items.
   const auto facetsOf = [&](std::size_t i) {
     return std::make_pair(i == 0 ? std::size_t{0} : item_end[i - 1], item_end[i]);
   };
-  std::vector<char> layered(n_items, 0);
-  bool redraw_base = c.drawn_lo.empty();
-  if (options_.static_layer) {
-    const double tol = options_.still_tolerance;
-    const bool same_view = c.have_prev && sameLayout(scene, c.prev_scene) && nearPose(T_r_c, c.prev_T_r_c, tol);
-    if (!same_view || c.still.size() != n_items) c.still.assign(n_items, 0);
-    else
-      for (std::size_t i = 0; i < n_items; ++i) c.still[i] = drawnAlike(scene, c.prev_scene, i, tol) ? c.still[i] + 1 : 0;
-    std::vector<char> want(n_items, 0);
-    for (std::size_t i = 0; i < n_items; ++i) want[i] = c.still[i] + 1 >= options_.still_renders;
-    // The layer stands while its items and the camera are where it drew them and no other
-    // item has come to rest.
-    bool keep = c.layer_on && sameLayout(scene, c.layer_scene) && nearPose(T_r_c, c.layer_T_r_c, tol) &&
-                c.layered.size() == n_items;
-    for (std::size_t i = 0; keep && i < n_items; ++i)
-      if (c.layered[i] ? !drawnAlike(scene, c.layer_scene, i, tol) : want[i]) keep = false;
-    if (!keep && (c.layer_on || std::find(want.begin(), want.end(), 1) != want.end())) {
-      c.layer_on = std::find(want.begin(), want.end(), 1) != want.end();
-      c.layered = want;
-      if (c.layer_on) {
-        c.background.copyTo(c.layer_radiance);
-        c.layer_depth.create(c.H, c.W, CV_32F);
-        c.layer_depth.setTo(std::numeric_limits<float>::infinity());
-        c.layer_owner.create(c.H, c.W, CV_32S);
-        c.layer_owner.setTo(-1);
-        for (std::size_t i = 0; i < n_items; ++i) {
-          if (!want[i]) continue;
-          const auto [first, last] = facetsOf(i);
-          for (std::size_t fi = first; fi < last; ++fi)
-            drawFacet(facets[fi], c.layer_radiance, c.layer_depth, c.layer_owner, false);
-        }
-        c.layer_scene = scene;
-        c.layer_T_r_c = T_r_c;
-      }
-      redraw_base = true;
+  if (draw_layer) {
+    c.background.copyTo(c.layer_radiance);
+    c.layer_depth.create(c.H, c.W, CV_32F);
+    c.layer_depth.setTo(std::numeric_limits<float>::infinity());
+    c.layer_owner.create(c.H, c.W, CV_32S);
+    c.layer_owner.setTo(-1);
+    for (std::size_t i = 0; i < n_items; ++i) {
+      if (!layered[i]) continue;
+      const auto [first, last] = facetsOf(i);
+      for (std::size_t fi = first; fi < last; ++fi)
+        drawFacet(facets[fi], c.layer_radiance, c.layer_depth, c.layer_owner, false);
     }
-    if (c.layer_on) layered = c.layered;
-    c.prev_scene = scene;
-    c.prev_T_r_c = T_r_c;
-    c.have_prev = true;
   }
   // The base under this render's items: the layer (or the background), copied whole or
   // over what the last render drew.
@@ -962,14 +972,13 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   }
 
   // Marker visibility: visible samples over the projected area (pinhole canvas).
-  for (std::size_t fi = 0; fi < facets.size(); ++fi) {
-    const Facet& f = facets[fi];
-    if (f.shade != Shade::Marker) continue;
-    MarkerTruth& t = frame.markers[f.marker];
+  for (std::size_t mi = 0; mi < frame.markers.size(); ++mi) {
+    MarkerTruth& t = frame.markers[mi];
+    const int marker = static_cast<int>(mi);
     if (!t.facing) continue;
     std::array<Vector2d, 4> q;
     bool behind = false;
-    const auto corners = vision::markerCorners(2 * f.half_L);
+    const auto corners = vision::markerCorners(marker_length[mi]);
     for (int i = 0; i < 4; ++i) {
       const Vector3d p = t.T_c_marker * corners[i];
       if (p.z() < near) behind = true;
@@ -997,7 +1006,7 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
       const int* own = c.owner.ptr<int>(J);
       const std::uint8_t* in = c.distorted ? c.in_image.ptr<std::uint8_t>(J) : nullptr;
       for (int I = i0; I <= i1; ++I)
-        if (own[I] == f.marker && (!in || in[I])) ++visible;
+        if (own[I] == marker && (!in || in[I])) ++visible;
     }
     t.visibility = area > 0 ? std::min(1.0, visible / area) : 0;
   }
@@ -1021,9 +1030,15 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     const float* in = c.image.ptr<float>(v);
     const float* gain = c.illumination.ptr<float>(v);
     std::uint8_t* out = frame.image.ptr<std::uint8_t>(v);
-    if (sigma > 0)
-      for (int u = 0; u < w; ++u) out[u] = cv::saturate_cast<std::uint8_t>(in[u] * gain[u] + offset + sigma * noise.next());
-    else
+    if (sigma > 0) {
+      int u = 0;
+      for (float z[4]; u + 4 <= w; u += 4) {
+        noise.next4(z);
+        for (int k = 0; k < 4; ++k)
+          out[u + k] = cv::saturate_cast<std::uint8_t>(in[u + k] * gain[u + k] + offset + sigma * z[k]);
+      }
+      for (; u < w; ++u) out[u] = cv::saturate_cast<std::uint8_t>(in[u] * gain[u] + offset + sigma * noise.next());
+    } else
       for (int u = 0; u < w; ++u) out[u] = cv::saturate_cast<std::uint8_t>(in[u] * gain[u] + offset);
   }
   return frame;

@@ -3,6 +3,9 @@
 // supersampling, default noise model), a stereo pair, and a stereo pair as the simulated
 // cell's camera renders it (2x supersampling, jittered samples); and the image noise alone,
 // one 640 x 480 field of N(0, 1) from the renderer's table stream against cv::RNG's.
+// The argument of the frame benchmarks: 0 everything drawn in every frame (no static
+// layer), 1 the driver moving 0.1 mm per frame in front of the mandrel at rest (as while
+// sewing), 2 the whole scene at rest (everything from the layer).
 // Run: build/tests/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -27,34 +30,53 @@ sim::Scene cellScene() {
   return c.scene;
 }
 
-void BM_RenderFrame(benchmark::State& state) {
+// The scene of frame k: the driver (jaws, needle and adaptor) moved along x_c by +-0.1 mm
+// on odd frames when it moves.
+sim::Scene frameScene(const sim::Scene& scene, bool driver_moves, std::uint64_t k) {
+  if (!driver_moves) return scene;
+  sim::Scene s = scene;
+  const Eigen::Vector3d d(k % 2 ? 1e-4 : 0.0, 0, 0);
+  for (auto& a : s.adaptors)
+    if (a.body.name.rfind("driver", 0) == 0) a.T_r_a.translation() += d;
+  for (auto& dr : s.drivers) dr.T_r_d.translation() += d;
+  return s;
+}
+
+template <class R>
+void renderFrames(benchmark::State& state, const R& renderer) {
   const sim::Scene scene = cellScene();
-  const sim::Renderer renderer(test::cellStereoCamera().left);
+  const bool moves = state.range(0) == 1;
   renderer.render(scene, geom::Pose::Identity(), 0);  // builds the cached background
-  std::uint64_t seed = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+  std::vector<sim::Scene> scenes{frameScene(scene, moves, 0), frameScene(scene, moves, 1)};
+  for (int k = 1; k < 4; ++k) renderer.render(scenes[k % 2], geom::Pose::Identity(), k);  // the layer
+  std::uint64_t seed = 4;
+  for (auto _ : state) {
+    ++seed;
+    benchmark::DoNotOptimize(renderer.render(scenes[seed % 2], geom::Pose::Identity(), seed));
+  }
+}
+
+sim::RenderOptions layerOptions(const benchmark::State& state, sim::RenderOptions o = {}) {
+  o.static_layer = state.range(0) != 0;
+  return o;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  renderFrames(state, sim::Renderer(test::cellStereoCamera().left, layerOptions(state)));
 }
 
 void BM_RenderStereoPair(benchmark::State& state) {
-  const sim::Scene scene = cellScene();
-  const sim::StereoRenderer renderer(test::cellStereoCamera());
-  renderer.render(scene, geom::Pose::Identity(), 0);
-  std::uint64_t seed = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+  renderFrames(state, sim::StereoRenderer(test::cellStereoCamera(), layerOptions(state)));
 }
 
 }  // namespace
 
 // As the simulated cell's camera renders (SimCameraOptions: 2x supersampling, jittered).
 void BM_RenderStereoPairSimCamera(benchmark::State& state) {
-  const sim::Scene scene = cellScene();
   sim::RenderOptions options;
   options.supersample = 2;
   options.jitter = true;
-  const sim::StereoRenderer renderer(test::cellStereoCamera(), options);
-  renderer.render(scene, geom::Pose::Identity(), 0);
-  std::uint64_t seed = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(scene, geom::Pose::Identity(), ++seed));
+  renderFrames(state, sim::StereoRenderer(test::cellStereoCamera(), layerOptions(state, options)));
 }
 
 void BM_NoiseNormalStream(benchmark::State& state) {
@@ -77,9 +99,9 @@ void BM_NoiseCvRng(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderStereoPairSimCamera)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderStereoPair)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderStereoPairSimCamera)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderStereoPair)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NoiseNormalStream)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NoiseCvRng)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

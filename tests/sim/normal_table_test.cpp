@@ -74,5 +74,19 @@ TEST(NormalTable, StreamIsSeededNormalAndSeriallyIndependent) {
   EXPECT_NEAR(static_cast<double>(beyond2) / n, tail, 5 * std::sqrt(tail * (1 - tail) / n));
 }
 
+// next4 gives the samples four next() calls give, whether the stream stands on a draw's
+// first word or within one.
+TEST(NormalTable, Next4IsFourNexts) {
+  for (int offset : {0, 1, 2, 3, 5}) {
+    NormalStream a(99), b(99);
+    for (int i = 0; i < offset; ++i) EXPECT_EQ(a.next(), b.next());
+    for (int i = 0; i < 64; ++i) {
+      float z[4];
+      a.next4(z);
+      for (float x : z) EXPECT_EQ(x, b.next()) << "offset " << offset << " block " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace stentsew::sim
