@@ -113,7 +113,7 @@ RefinementResult refinePose(const std::vector<RefinementView>& views, geom::Pose
         T_c_b = candidate;
         improved = true;
         lambda = std::max(lambda / 10, 1e-9);
-        if (gain < 1e-12 * (1 + current) || step.norm() < 1e-12) result.converged = true;
+        if (gain < 1e-9 * (1 + current) || step.norm() < 1e-10) result.converged = true;
         current = c;
       } else {
         lambda *= 10;
