@@ -21,9 +21,17 @@ FrameObservation CellVision::process(const cell::StereoFrame& frame) {
   FrameObservation out;
   out.t_exposure = frame.t_exposure;
   out.sequence = frame.sequence;
-  const vision::TrackerOutput l = left_->update(frame.left, frame.t_exposure);
+  // The filters' predictions tell each camera's tracker where a body it lost now is (a
+  // driver beyond one camera's field while the other sees it is not searched for there).
+  std::vector<std::optional<geom::Pose>> in_left(bodies_.size()), in_right(bodies_.size());
+  for (std::size_t b = 0; b < bodies_.size() && b < 3; ++b)
+    if (const std::optional<geom::Pose> T_c_b = pose(static_cast<Body>(b), frame.t_exposure)) {
+      in_left[b] = *T_c_b;
+      in_right[b] = camera_.T_l_r.inverse() * *T_c_b;
+    }
+  const vision::TrackerOutput l = left_->update(frame.left, frame.t_exposure, in_left);
   std::optional<vision::TrackerOutput> r;
-  if (right_ && !frame.right.empty()) r = right_->update(frame.right, frame.t_exposure);
+  if (right_ && !frame.right.empty()) r = right_->update(frame.right, frame.t_exposure, in_right);
   for (std::size_t b = 0; b < bodies_.size() && b < 3; ++b) {
     BodyObservation& o = out.bodies[b];
     vision::BodyPoseOptions bo = options_.body_pose;
