@@ -81,13 +81,12 @@ struct MarkerTrackerOptions {
   bool verify_id = true;
   double max_id_bit_errors = 0.1;  // fraction of the marker's inner bits
   // Step 4.
-  // A scheduled whole-image detection re-anchors the tracked markers. Off by default: a
-  // tracked marker's corners are refined on its edges and its id read back in every frame
-  // (step 3), so a re-anchored marker starts from other corners and refines to the same
-  // edges; bodies without a tracked marker are searched for by the lost schedule below,
-  // untracked markers of a tracked body in their ROI. The whole-image detection every 10
-  // frames was ~5 % of a simulated sewing run's CPU.
-  int redetect_every = 0;       // frames; 0: only when needed
+  // A scheduled whole-image detection re-anchors the tracked markers and finds the markers
+  // of a tracked body that its ROIs miss (a body moving fast, held by one oblique marker).
+  // Every 20 frames: tracking_sequence_test's 40 mm/s, 40 deg/s sequence has the same worst
+  // pose error with 20 as with 10 (1.39 mm, 0.89 deg), 3.5 mm / 3.5 deg without; the
+  // detection every 10 frames was ~5 % of a simulated sewing run's CPU.
+  int redetect_every = 20;      // frames; 0: only when needed
   // A body none of whose markers is tracked: the whole image every frame for its first
   // lost_patience frames without one (it just left view, or the camera resumed after a
   // transit), then every lost_redetect_every frames (0 or 1: every frame).
