@@ -21,21 +21,9 @@ FrameObservation CellVision::process(const cell::StereoFrame& frame) {
   FrameObservation out;
   out.t_exposure = frame.t_exposure;
   out.sequence = frame.sequence;
-  // The filters' predictions tell each camera's tracker where a body it lost now is (a
-  // driver beyond one camera's field while the other sees it is not searched for there).
-  // Only from a filter that is tracking (measured within its coasting time): a coasting
-  // one extrapolates its last velocity, and a body lost by both cameras must be searched for.
-  std::vector<std::optional<geom::Pose>> in_left(bodies_.size()), in_right(bodies_.size());
-  for (std::size_t b = 0; b < bodies_.size() && b < 3; ++b) {
-    const vision::PoseKalmanFilter& f = filters_[b];
-    if (!f.initialised() || f.state(frame.t_exposure) != vision::FilterState::Tracking) continue;
-    const geom::Pose T_c_b = f.predict(frame.t_exposure).T_c_b;
-    in_left[b] = T_c_b;
-    in_right[b] = camera_.T_l_r.inverse() * T_c_b;
-  }
-  const vision::TrackerOutput l = left_->update(frame.left, frame.t_exposure, in_left);
+  const vision::TrackerOutput l = left_->update(frame.left, frame.t_exposure);
   std::optional<vision::TrackerOutput> r;
-  if (right_ && !frame.right.empty()) r = right_->update(frame.right, frame.t_exposure, in_right);
+  if (right_ && !frame.right.empty()) r = right_->update(frame.right, frame.t_exposure);
   for (std::size_t b = 0; b < bodies_.size() && b < 3; ++b) {
     BodyObservation& o = out.bodies[b];
     vision::BodyPoseOptions bo = options_.body_pose;

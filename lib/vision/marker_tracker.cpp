@@ -112,44 +112,7 @@ MarkerTracker::MarkerTracker(std::vector<MarkerBody> bodies, CameraModel camera,
                                     " is on more than one body");
   }
   dictionary_ = cv::aruco::getPredefinedDictionary(arucoDictionaryId(detector_.dictionary()));
-  // The field of view in normalised undistorted coordinates: the image border's preimage.
-  field_ << INFINITY, -INFINITY, INFINITY, -INFINITY;
-  const int steps = 64;
-  const double w = camera_.width - 0.5, h = camera_.height - 0.5;
-  for (int i = 0; i <= steps; ++i) {
-    const double t = static_cast<double>(i) / steps;
-    for (const Eigen::Vector2d& px : {Eigen::Vector2d(-0.5 + t * (w + 0.5), -0.5), Eigen::Vector2d(-0.5 + t * (w + 0.5), h),
-                                      Eigen::Vector2d(-0.5, -0.5 + t * (h + 0.5)), Eigen::Vector2d(w, -0.5 + t * (h + 0.5))}) {
-      const Eigen::Vector2d x = camera_.undistortPixel(px);
-      field_[0] = std::min(field_[0], x.x()), field_[1] = std::max(field_[1], x.x());
-      field_[2] = std::min(field_[2], x.y()), field_[3] = std::max(field_[3], x.y());
-    }
-  }
   reset();
-}
-
-bool MarkerTracker::outOfView(std::size_t b, const geom::Pose& T_c_b) const {
-  const double mx = options_.predicted_view_margin / camera_.K(0, 0), my = options_.predicted_view_margin / camera_.K(1, 1);
-  for (const BodyMarker& bm : bodies_.at(b).markers) {
-    // A marker can be detected when it faces the camera (as the ROI search's prediction
-    // asks) and its four corners are in the image: here in the grown field.
-    const geom::Pose T_c_mk = T_c_b * bm.T_b_mk;
-    if (T_c_mk.translation().z() <= 0 ||
-        T_c_mk.linear().col(2).dot(-T_c_mk.translation().normalized()) < std::cos(options_.max_view_angle))
-      continue;
-    bool inside = true;
-    for (const Eigen::Vector3d& corner : bm.corners()) {
-      const Eigen::Vector3d p = T_c_b * corner;
-      if (p.z() <= 1e-6) {
-        inside = false;
-        break;
-      }
-      const double x = p.x() / p.z(), y = p.y() / p.z();
-      inside = inside && x >= field_[0] - mx && x <= field_[1] + mx && y >= field_[2] - my && y <= field_[3] + my;
-    }
-    if (inside) return false;
-  }
-  return true;
 }
 
 void MarkerTracker::reset() {
@@ -232,11 +195,7 @@ BodyPose MarkerTracker::refineFromPrior(const MarkerBody& body, const std::vecto
   return out;
 }
 
-TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp,
-                                    const std::vector<std::optional<geom::Pose>>& predicted) {
-  if (!predicted.empty() && predicted.size() != bodies_.size())
-    throw std::invalid_argument("MarkerTracker::update: " + std::to_string(predicted.size()) + " predictions for " +
-                                std::to_string(bodies_.size()) + " bodies");
+TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp) {
   if (grey.empty() || grey.type() != CV_8UC1 || grey.cols != camera_.width || grey.rows != camera_.height)
     throw std::invalid_argument("MarkerTracker::update: expected an 8-bit grey image of " +
                                 std::to_string(camera_.width) + " x " + std::to_string(camera_.height));
@@ -350,16 +309,10 @@ TrackerOutput MarkerTracker::update(const cv::Mat& grey, double timestamp,
     return false;
   };
   bool full = scheduled;
-  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+  for (std::size_t b = 0; b < bodies_.size() && !full; ++b) {
     const long n = frames_untracked_[b];
-    const bool due = !bodyTracked(b) && (n < options_.lost_patience || options_.lost_redetect_every <= 1 ||
-                                         (n - options_.lost_patience) % options_.lost_redetect_every == 0);
-    if (!due) continue;
-    if (!predicted.empty() && predicted[b] && outOfView(b, *predicted[b])) {
-      ++output.searches_skipped;
-      continue;
-    }
-    full = true;
+    full = !bodyTracked(b) && (n < options_.lost_patience || options_.lost_redetect_every <= 1 ||
+                               (n - options_.lost_patience) % options_.lost_redetect_every == 0);
   }
   std::vector<MarkerObservation> detections;
   if (full) {

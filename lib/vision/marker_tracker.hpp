@@ -17,7 +17,7 @@
 //     redetect_every frames and whenever a body has no tracked marker (for its first
 //     lost_patience frames without one, then every lost_redetect_every frames: a body out of
 //     view, as a driver beyond one camera of a stereo pair, is not searched for in every
-//     frame, and not at all while the caller predicts it out of view); otherwise in a region of interest around each marker of a body that is not
+//     frame); otherwise in a region of interest around each marker of a body that is not
 //     tracked but predicted visible (projected with the body's last pose). Detections start
 //     tracks for markers that are not tracked; a scheduled re-detection also replaces
 //     (re-anchors) the tracked ones.
@@ -92,11 +92,6 @@ struct MarkerTrackerOptions {
   // transit), then every lost_redetect_every frames (0 or 1: every frame).
   int lost_patience = 10;       // frames
   int lost_redetect_every = 4;  // frames
-  // A body predicted by the caller (update's `predicted`, e.g. from the other camera of a
-  // stereo pair) to show no detectable marker is not searched for while lost: none of its
-  // markers faces the camera within max_view_angle with its four corners inside the
-  // undistorted field's bounds grown by this many px.
-  double predicted_view_margin = 40;  // px
   double roi_margin = 0.6;      // ROI = projected marker's box grown by this x its size
   int roi_min_padding = 12;     // px
   // A body's marker is predicted visible when its face normal makes an angle below this
@@ -138,7 +133,6 @@ struct TrackerOutput {
   long frame_index = 0;
   bool full_detection = false;  // the detector ran on the whole image
   int roi_detections = 0;       // detector runs on regions of interest
-  int searches_skipped = 0;     // lost bodies due a whole-image search but predicted out of view
   // Markers detected or tracked in this frame (Lost ones are in `markers` only).
   std::vector<MarkerObservation> observations;
   std::vector<TrackedMarker> markers;  // every marker of every body, by id (foreign ids ignored)
@@ -155,12 +149,7 @@ class MarkerTracker {
                 MarkerTrackerOptions options = {}, MarkerDetectorOptions detector = {});
 
   // An 8-bit grey image of the camera's size (std::invalid_argument otherwise).
-  // `predicted`: empty, or per body (in bodies() order) its pose in this camera at the
-  // frame's time when known from elsewhere (MarkerTrackerOptions::predicted_view_margin).
-  TrackerOutput update(const cv::Mat& grey, double timestamp,
-                       const std::vector<std::optional<geom::Pose>>& predicted = {});
-  // Whether body b at T_c_b lies wholly outside the field of view by the margin.
-  bool outOfView(std::size_t b, const geom::Pose& T_c_b) const;
+  TrackerOutput update(const cv::Mat& grey, double timestamp);
   void reset();  // forget all tracks (the next frame runs a full detection)
 
   const MarkerTrackerOptions& options() const { return options_; }
@@ -189,7 +178,6 @@ class MarkerTracker {
   std::map<int, Track> tracks_;   // id -> current track
   std::vector<std::optional<geom::Pose>> last_pose_;
   std::vector<long> frames_untracked_;  // per body: consecutive frames without a tracked marker
-  Eigen::Vector4d field_;               // the undistorted field's bounds: x_min, x_max, y_min, y_max
   long frame_index_ = 0;
 };
 

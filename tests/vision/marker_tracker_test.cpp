@@ -302,53 +302,6 @@ TEST_F(MarkerTrackerTest, BodyOutOfViewIsSearchedForEveryFewFrames) {
   EXPECT_LT(found_at, 40 + opt.lost_redetect_every);
 }
 
-// The same drivers, with the caller's predictions: while they are predicted 0.5 m beside
-// the field of view the whole image is not searched for them (only the first frame's
-// detection), and once predicted where they are they are searched for by the lost schedule
-// and found as before. A prediction per body or none.
-TEST_F(MarkerTrackerTest, BodyPredictedOutOfViewIsNotSearchedFor) {
-  const std::vector<test::AdaptorMotion> all = test::cellMotions(0.01, 3 * kDeg);
-  const std::vector<test::AdaptorMotion> mandrel{all.front()};
-  MarkerTrackerOptions opt;
-  opt.redetect_every = 0;
-  opt.lost_patience = 10;
-  opt.lost_redetect_every = 4;
-  MarkerTracker tracker(test::cellBodies(), cam, opt);
-  int full_while_out = 0, skipped_while_out = 0, found_at = -1;
-  for (int k = 0; k < 50; ++k) {
-    const bool in_view = k >= 40;
-    const sim::Frame truth = render(all, k / 20.0, 400 + k);  // where the drivers are
-    const sim::Frame f = in_view ? truth : render(mandrel, k / 20.0, 400 + k);
-    std::vector<std::optional<geom::Pose>> predicted(tracker.bodies().size());
-    for (std::size_t b = 0; b < predicted.size(); ++b)
-      for (const sim::BodyTruth& t : truth.bodies)
-        if (t.name == tracker.bodies()[b].name && t.name != "mandrel_adaptor") {
-          geom::Pose T = t.T_c_body;
-          if (!in_view) T.translation().x() += 0.5;
-          predicted[b] = T;
-          EXPECT_EQ(tracker.outOfView(b, T), !in_view) << t.name << " frame " << k;
-        }
-    const TrackerOutput o = tracker.update(f.image, k / 20.0, predicted);
-    ASSERT_TRUE(o.body("mandrel_adaptor")->pose.ok) << "frame " << k;
-    if (!in_view) {
-      EXPECT_EQ(o.body("driver_A")->state, TrackState::Lost);
-      if (k > 0) full_while_out += o.full_detection;
-      if (k > 0 && k < opt.lost_patience) EXPECT_EQ(o.searches_skipped, 2) << "frame " << k;
-      skipped_while_out += o.searches_skipped;
-    } else {
-      EXPECT_EQ(o.searches_skipped, 0) << "frame " << k;
-      if (found_at < 0 && o.body("driver_A")->state != TrackState::Lost &&
-          o.body("driver_B")->state != TrackState::Lost)
-        found_at = k;
-    }
-  }
-  EXPECT_EQ(full_while_out, 0);
-  EXPECT_GT(skipped_while_out, 2 * (opt.lost_patience - 1));
-  ASSERT_GE(found_at, 40);
-  EXPECT_LT(found_at, 40 + opt.lost_redetect_every);
-  EXPECT_THROW(tracker.update(render(mandrel, 3.0, 500).image, 3.0, {geom::Pose::Identity()}), std::invalid_argument);
-}
-
 TEST_F(MarkerTrackerTest, ResetForgetsTracksAndStatesAreReported) {
   const auto motion = mandrelOnly();
   MarkerTracker tracker(test::cellBodies(), cam);
