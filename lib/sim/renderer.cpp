@@ -746,15 +746,18 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
     else
       for (std::size_t i = 0; i < n_items; ++i) c.still[i] = drawnAlike(scene, c.prev_scene, i, tol) ? c.still[i] + 1 : 0;
     std::vector<char> want(n_items, 0);
-    for (std::size_t i = 0; i < n_items; ++i) want[i] = c.still[i] + 1 >= options_.still_renders;
+    bool any_want = false;
+    for (std::size_t i = 0; i < n_items; ++i) {
+      want[i] = c.still[i] + 1 >= options_.still_renders;
+      any_want = any_want || want[i];
+    }
     // The layer stands while its items and the camera are where it drew them and no other
-    // item has come to rest.
-    bool keep = c.layer_on && sameLayout(scene, c.layer_scene) && nearPose(T_r_c, c.layer_T_r_c, tol) &&
-                c.layered.size() == n_items;
+    // item has come to rest (the same layout: c.layered has an entry per item).
+    bool keep = c.layer_on && sameLayout(scene, c.layer_scene) && nearPose(T_r_c, c.layer_T_r_c, tol);
     for (std::size_t i = 0; keep && i < n_items; ++i)
       if (c.layered[i] ? !drawnAlike(scene, c.layer_scene, i, tol) : want[i]) keep = false;
-    if (!keep && (c.layer_on || std::find(want.begin(), want.end(), 1) != want.end())) {
-      c.layer_on = std::find(want.begin(), want.end(), 1) != want.end();
+    if (!keep && (c.layer_on || any_want)) {
+      c.layer_on = any_want;
       c.layered = want;
       if (c.layer_on) {
         c.layer_scene = scene;
