@@ -74,7 +74,8 @@ class SimScorer : public exec::AttemptScorer {
 // simulator's truth, in the true slot frame (mm, deg): the slot as measured, the tool's
 // commanded pose against its true pose, the grip used against the true grip and, for
 // needle references, the needle's tip and centre as intended and as they truly are, and the true
-// needle's clearance from the slot's wire (wire_clear, mm, as the stitch model scores it).
+// needle's clearance from the slot's wire (wire_clear, mm: the stitch model's measure over 64
+// arc samples, where its tracker takes 25).
 class SimTracer {
  public:
   // The program's slots are matched to the truth's by position (the plan numbers the slots
@@ -149,7 +150,7 @@ class SimTracer {
                           1e3 * g.translation, g.rotation * 180 / M_PI, tip.x(), tip.y(), tip.z(), tip_t.x(), tip_t.y(),
                           tip_t.z(), c_t.x(), c_t.y(), c_t.z(), c.x(), c.y(), c.z(), dp.x(), dp.y(), dp.z(), dr.x(),
                           dr.y(), dr.z());
-      // The true needle's clearance from the slot's wire (mm; as the stitch model scores it).
+      // The true needle's clearance from the slot's wire (mm), whether or not it is in the fabric.
       const sim::FabricModel& fabric = w.fabric();
       const int i = fabric.slotIndex(slot->id);
       if (i >= 0 && fabric.slots()[i].wire.size() >= 2) {
