@@ -264,42 +264,68 @@ struct Executor::Impl {
     q_cmd[arm] = q;
   }
 
+  // Stops fetching camera frames (none are rendered in the simulated cell) for a move the
+  // camera is not needed in: the arms go open loop through their correction E, which
+  // persists. Returns which bodies were seen then (resumeVision waits for them again).
+  std::array<bool, 3> pauseVision() {
+    std::array<bool, 3> was_seen{};
+    if (!use_vision) return was_seen;
+    vision_paused = true;
+    for (int b = 0; b < 3; ++b) was_seen[b] = now() - vision->lastSeen(static_cast<Body>(b)) < 0.5;
+    return was_seen;
+  }
+
+  // Frames again after pauseVision: `moved`'s filter restarts, and the bodies seen before
+  // the pause (and `moved`) are waited for, at most 0.5 s. `wait` false: the flag alone (an
+  // attempt that failed during the pause; its restore servoes from fresh frames).
+  void resumeVision(int moved, const std::array<bool, 3>& was_seen, bool wait = true) {
+    if (!vision_paused) return;
+    vision_paused = false;
+    vision_resumed = now();
+    vision->resetFilter(bodyOf(moved));
+    if (!wait) return;
+    const double t_max = now() + 0.5;
+    auto pending = [&] {
+      for (int b = 0; b < 3; ++b)
+        if ((was_seen[b] || b == static_cast<int>(bodyOf(moved))) && vision->lastSeen(static_cast<Body>(b)) < vision_resumed)
+          return true;
+      return false;
+    };
+    while (pending() && now() < t_max) tick(now() + opt.control_period);
+  }
+
+  // Runs `move` with the camera paused (ExecOptions `pause`), then resumes it.
+  template <class Move>
+  void withVisionPaused(int arm, bool pause, Move&& move) {
+    const std::array<bool, 3> was_seen = pause ? pauseVision() : std::array<bool, 3>{};
+    try {
+      move();
+    } catch (...) {
+      resumeVision(arm, was_seen, false);
+      throw;
+    }
+    resumeVision(arm, was_seen);
+  }
+
   // Joint-space move (not servoed), then waits until the arm has stopped.
   void transit(int arm, const Eigen::VectorXd& q) {
     const Eigen::VectorXd q0 = seed(arm);
     target[arm].reset();
     const double dmax = (q - q0).cwiseAbs().maxCoeff();
     const double T = std::max(opt.min_transit, dmax / opt.transit_speed);
-    const double t0 = now();
-    // The arm moves open loop: the camera is not needed (its correction E persists).
-    vision_paused = use_vision && opt.pause_vision_in_transit;
-    std::array<bool, 3> was_seen{};
-    if (vision_paused)
-      for (int b = 0; b < 3; ++b) was_seen[b] = now() - vision->lastSeen(static_cast<Body>(b)) < 0.5;
-    for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
-      const double s = std::min(1.0, t / T);
-      const double h = s * s * (3 - 2 * s);  // smooth start and stop
-      commandJoints(arm, q0 + h * (q - q0), opt.control_period);
-      tick(t0 + t);
-    }
-    commandJoints(arm, q, opt.control_period);
-    const double t_end = now() + opt.settle_timeout;
-    do tick(now() + opt.control_period);
-    while (state[arm].moving && now() < t_end);
-    if (vision_paused) {
-      vision_paused = false;
-      vision_resumed = now();
-      vision->resetFilter(bodyOf(arm));
-      // Until what was seen before is seen again (the filters restart from fresh frames).
-      const double t_max = now() + 0.5;
-      auto pending = [&] {
-        for (int b = 0; b < 3; ++b)
-          if ((was_seen[b] || b == static_cast<int>(bodyOf(arm))) && vision->lastSeen(static_cast<Body>(b)) < vision_resumed)
-            return true;
-        return false;
-      };
-      while (pending() && now() < t_max) tick(now() + opt.control_period);
-    }
+    withVisionPaused(arm, opt.pause_vision_in_transit, [&] {
+      const double t0 = now();
+      for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
+        const double s = std::min(1.0, t / T);
+        const double h = s * s * (3 - 2 * s);  // smooth start and stop
+        commandJoints(arm, q0 + h * (q - q0), opt.control_period);
+        tick(t0 + t);
+      }
+      commandJoints(arm, q, opt.control_period);
+      const double t_end = now() + opt.settle_timeout;
+      do tick(now() + opt.control_period);
+      while (state[arm].moving && now() < t_end);
+    });
   }
 
   // Transit to where the tool must be (through the correction and IK), then settle.
@@ -923,33 +949,39 @@ struct Executor::Impl {
     rec->completed = true;
   }
 
+  // The pull goes open loop through A's correction (its target in c fixed by the slot's
+  // last measurement); the force sensor ends it.
   void tension(const geom::Pose& T_c_slot, const geom::Pose& T_c_dA_start) {
     const program::TensionStep& ts = prog.tension;
     const Eigen::Vector3d dir_c = T_c_slot.linear() * ts.direction_s;
     const double T = ts.max_travel / ts.speed;
-    const double t0 = now();
-    for (double t = opt.control_period; t < T + 1e-9; t += opt.control_period) {
-      geom::Pose target = T_c_dA_start;
-      target.pretranslate(dir_c * ts.speed * t);
-      if (opt.mode == ExecMode::Replay) {
-        const Eigen::VectorXd q = seed(kA);
-        // Replay has no camera: the pull is made in the nominal base frame.
-        commandTool(kA, target, opt.control_period, &q);
-      } else {
-        commandTool(kA, target, opt.control_period);
+    bool reached = false;
+    withVisionPaused(kA, opt.pause_vision_in_tension, [&] {
+      const double t0 = now();
+      for (double t = opt.control_period; t < T + 1e-9 && !reached; t += opt.control_period) {
+        geom::Pose target = T_c_dA_start;
+        target.pretranslate(dir_c * ts.speed * t);
+        if (opt.mode == ExecMode::Replay) {
+          const Eigen::VectorXd q = seed(kA);
+          // Replay has no camera: the pull is made in the nominal base frame.
+          commandTool(kA, target, opt.control_period, &q);
+        } else {
+          commandTool(kA, target, opt.control_period);
+        }
+        tick(t0 + t);
+        cell::Wrench w;
+        check(drv.force_sensor->read(w));
+        const double f = w.force.norm();
+        rec->tension_force = f;
+        rec->tension_travel = ts.speed * t;
+        if (f > ts.force_limit)
+          throw AttemptFailed{ExecFailure::TensionOutOfRange,
+                              fmt::format("thread tension {:.2f} N above the limit {:.2f} N after {:.1f} mm", f,
+                                          ts.force_limit, 1e3 * ts.speed * t)};
+        reached = f >= ts.threshold;
       }
-      tick(t0 + t);
-      cell::Wrench w;
-      check(drv.force_sensor->read(w));
-      const double f = w.force.norm();
-      rec->tension_force = f;
-      rec->tension_travel = ts.speed * t;
-      if (f > ts.force_limit)
-        throw AttemptFailed{ExecFailure::TensionOutOfRange,
-                            fmt::format("thread tension {:.2f} N above the limit {:.2f} N after {:.1f} mm", f,
-                                        ts.force_limit, 1e3 * ts.speed * t)};
-      if (f >= ts.threshold) return;
-    }
+    });
+    if (reached) return;
     throw AttemptFailed{ExecFailure::TensionOutOfRange,
                         fmt::format("thread tension {:.2f} N below the threshold {:.2f} N after the maximum travel "
                                     "{:.1f} mm",

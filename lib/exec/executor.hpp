@@ -125,6 +125,10 @@ struct ExecOptions {
   // then P1 reversed to withdraw the needle; nothing else.
   bool puncture_only = false;
   bool pause_vision_in_transit = true;  // fetch no frames during joint-space transits
+  // Nor during the thread's pull (step 5): the force sensor ends it, A moves through its
+  // correction, and the next stitch's delivery measures the slot anew. Its frames were 11 %
+  // of a stitch's (design A: 136 of 1218).
+  bool pause_vision_in_tension = true;
   double jaw_timeout = 1.0;         // s for a jaw to report Closed / Open
   double device_recovery_timeout = 5.0;  // s a restore waits for drivers that stopped answering
   // Needle detection: the driver shows the needle to the camera (Executor::Impl::presentation).
