@@ -1019,18 +1019,22 @@ Frame Renderer::render(const Scene& scene, const geom::Pose& T_r_c, std::uint64_
   const int w = camera_.width, h = camera_.height;
   if (c.distorted) cv::remap(c.radiance, c.resampled, c.map_x, c.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   const cv::Mat& sub = c.distorted ? c.resampled : c.radiance;
-  if (s > 1)
+  // At the output size: c.image, or the canvas itself (no supersampling, no blur).
+  const cv::Mat* out_size = &sub;
+  if (s > 1) {
     cv::resize(sub, c.image, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  else
-    sub.copyTo(c.image);
+    out_size = &c.image;
+  }
   const NoiseModel& nm = options_.noise;
-  if (nm.blur_sigma > 0)
-    cv::GaussianBlur(c.image, c.image, cv::Size(0, 0), nm.blur_sigma, nm.blur_sigma, cv::BORDER_REPLICATE);
+  if (nm.blur_sigma > 0) {
+    cv::GaussianBlur(*out_size, c.image, cv::Size(0, 0), nm.blur_sigma, nm.blur_sigma, cv::BORDER_REPLICATE);
+    out_size = &c.image;
+  }
   frame.image.create(h, w, CV_8U);
   const auto offset = static_cast<float>(nm.offset), sigma = static_cast<float>(nm.sigma);
   NormalStream noise(seed ^ 0x9e3779b97f4a7c15ull);
   for (int v = 0; v < h; ++v) {
-    const float* in = c.image.ptr<float>(v);
+    const float* in = out_size->ptr<float>(v);
     const float* gain = c.illumination.ptr<float>(v);
     std::uint8_t* out = frame.image.ptr<std::uint8_t>(v);
     if (sigma > 0) {
