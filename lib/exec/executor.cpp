@@ -294,10 +294,15 @@ struct Executor::Impl {
     while (pending() && now() < t_max) tick(now() + opt.control_period);
   }
 
-  // Runs `move` with the camera paused (ExecOptions `pause`), then resumes it.
+  // Runs `move` with the camera paused (ExecOptions `pause`), then resumes it; within an
+  // enclosing pause, `move` alone (the enclosing one resumes).
   template <class Move>
   void withVisionPaused(int arm, bool pause, Move&& move) {
-    const std::array<bool, 3> was_seen = pause ? pauseVision() : std::array<bool, 3>{};
+    if (!pause || vision_paused) {
+      move();
+      return;
+    }
+    const std::array<bool, 3> was_seen = pauseVision();
     try {
       move();
     } catch (...) {
@@ -754,16 +759,19 @@ struct Executor::Impl {
 
   // 1. Delivery (eq. 8). Returns the measured slot pose T_c_si.
   geom::Pose deliver(const program::Stitch& st) {
-    if (!st.q_path.empty()) {
-      // The path starts where the previous stitch left C; after a retry, a resume or a
-      // restore C may be elsewhere: it goes to the path's start first (no joint jump).
-      if ((st.q_path.front() - state[kC].q).cwiseAbs().maxCoeff() > 1e-3) transit(kC, st.q_path.front());
-      for (std::size_t k = 1; k < st.q_path.size(); ++k) {
-        commandJoints(kC, st.q_path[k], st.t[k] - st.t[k - 1]);
-        tick(now() + (st.t[k] - st.t[k - 1]));
+    // C's joint path and transit go open loop, the camera paused (as in any transit).
+    withVisionPaused(kC, opt.pause_vision_in_transit, [&] {
+      if (!st.q_path.empty()) {
+        // The path starts where the previous stitch left C; after a retry, a resume or a
+        // restore C may be elsewhere: it goes to the path's start first (no joint jump).
+        if ((st.q_path.front() - state[kC].q).cwiseAbs().maxCoeff() > 1e-3) transit(kC, st.q_path.front());
+        for (std::size_t k = 1; k < st.q_path.size(); ++k) {
+          commandJoints(kC, st.q_path[k], st.t[k] - st.t[k - 1]);
+          tick(now() + (st.t[k] - st.t[k - 1]));
+        }
       }
-    }
-    transit(kC, st.q_C);
+      transit(kC, st.q_C);
+    });
     if (!use_vision) return T_c_si = T_c_sew();
     const geom::Pose T_c_m_target = st.T_c_m;
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
