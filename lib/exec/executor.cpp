@@ -443,9 +443,10 @@ struct Executor::Impl {
   // mapped reference fading out (smoothly, in the tool's frame) over the whole reference: a
   // free-space reference whose frame puts its start elsewhere than the tool is (P5, in the
   // needle's frame at the cycle's start, begins where the hand-over left A).
+  // `end_factor`: the settle at the end within this x the servo tolerance.
   template <class Map>
   void follow(int arm, const program::Reference& ref, Map map_ref, const geom::Pose* T_d_n = nullptr,
-              bool blend = false) {
+              bool blend = false, double end_factor = 1) {
     geom::Pose D0 = geom::Pose::Identity();
     if (blend && target[arm] && opt.mode != ExecMode::Replay) D0 = map_ref(ref.T_frame_tool.front()).inverse() * *target[arm];
     const auto map = [&](const geom::Pose& T, double tau) {
@@ -473,8 +474,9 @@ struct Executor::Impl {
     const geom::Pose end = map(ref.T_frame_tool.back(), ref.duration);
     const double err = opt.mode == ExecMode::Replay
                            ? settle(arm, end, 0, 0)
-                           : settle(arm, end, prog.tolerances.servo_position, prog.tolerances.servo_rotation,
-                                    ExecFailure::ServoNotConverged, opt.loose_factor);
+                           : settle(arm, end, end_factor * prog.tolerances.servo_position,
+                                    end_factor * prog.tolerances.servo_rotation, ExecFailure::ServoNotConverged,
+                                    opt.loose_factor);
     rec->servo_position_error.push_back(err);
   }
 
@@ -948,8 +950,10 @@ struct Executor::Impl {
     // grip: the grip is detected again before the next P1, where it matters.
     const geom::Pose T_dA_n5 = expectedGripA();
     phase = "P5";
+    // It ends in free space, where the pull starts: held loosely there (nothing is grasped
+    // or pierced; the precise settle took ~1 s of frames per stitch).
     follow(kA, P[4], [&](const geom::Pose& T_n0_n) { return geom::Pose(T_c_n0 * T_n0_n * T_dA_n5.inverse()); }, &T_dA_n5,
-           true);
+           true, opt.loose_factor);
 
     // 5. Tension.
     phase = "tension";
