@@ -400,6 +400,17 @@ struct Executor::Impl {
           const geom::PoseError g = geom::poseError(geom::interpolate(*seen, T_c_rigid, w_rigid), T_c_tool);
           push(fp, g.translation);
           push(fr, g.rotation);
+        } else if (arm == kC && corr[kC].samples() > 0) {
+          // C's fused view: the mandrel as the slot estimate maps every view (orientation
+          // from C's encoders and the run's mean hand-eye rotation, position half from
+          // them): the stitch is sewn in the slot measured that way, so the delivery is
+          // judged by it too (design A, seed 7, slot 9: C seen 1.02 mm, 0.43 deg off, 0.004
+          // mm by its joints, and the stitch was not sewn).
+          const geom::Pose T_c_a = *seen * T_ee_tool[kC].inverse() * T_ee_body[kC];
+          const geom::PoseError g = geom::poseError(
+              slot.mandrel(T_c_a, robot::forwardKinematics(cell.arms[kC].model, state[kC].q), corr[kC]), T_c_tool);
+          push(fp, g.translation);
+          push(fr, g.rotation);
         }
         if (static_cast<int>(ep.size()) == opt.settle_frames) {
           e = {median(ep), median(er)};
@@ -426,8 +437,8 @@ struct Executor::Impl {
         if (v == SettleVerdict::ByKinematics) return ek.translation;
         if (v == SettleVerdict::ByFusion) return st.fused.translation;
         const std::string fused = std::isfinite(st.fused.translation)
-                                      ? fmt::format(", {:.3f} mm, {:.2f} deg fused with the run's fit",
-                                                    1e3 * st.fused.translation, st.fused.rotation * kDeg)
+                                      ? fmt::format(", {:.3f} mm, {:.2f} deg fused with {}", 1e3 * st.fused.translation,
+                                                    st.fused.rotation * kDeg, arm == kC ? "its encoders" : "the run's fit")
                                       : "";
         throw AttemptFailed{failure, fmt::format("arm {} did not converge: seen {:.3f} mm, {:.2f} deg from its target, "
                                                  "{:.3f} mm by its joints{} (tolerance {:.3f} mm, {:.2f} deg)",

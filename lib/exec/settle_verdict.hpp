@@ -16,7 +16,9 @@
 //    (HandEyeCorrection::commandE). A driver commanded through that blend ends where the
 //    blend puts its target, so the views alone judge it by another estimate than the one it
 //    was moved with: at P1's end (D, seed 107, slot 9) A was seen 1.07 mm and 0.55 deg off
-//    in a pose whose views were 0.5-1 mm off in depth, the true tool 0.1 mm from its target;
+//    in a pose whose views were 0.5-1 mm off in depth, the true tool 0.1 mm from its target.
+//    For robot C (the delivery) each view is fused as the slot estimate fuses it, with C's
+//    encoders (SlotEstimate::mandrel): the stitch is sewn in the slot measured that way;
 //  - NotConverged otherwise.
 // Units: m, rad.
 #include "geom/pose.hpp"
