@@ -3,7 +3,8 @@
 // camera only; it never sees a simulator's ground truth).
 //
 // One stitch attempt (the paper's Section III-C, Table I, eqs. 7-10):
-//  1. Delivery: robot C follows the plan's joint path to the slot's configuration, then
+//  1. Delivery: robot C follows the plan's joint path to the slot's configuration (open
+//     loop, the camera paused as in every joint-space transit), then
 //     look-and-move on the mandrel adaptor until the slot is seen at the sewing pose,
 //     T_c_m* = T_c_s0 * inverse(T_m_si) (eq. 8), within the delivery tolerance.
 //  2. The needle in A: A shows it to the camera on its way from home (presentation pose),
@@ -20,7 +21,8 @@
 //     needle as seen at the start of P1) with the expected grip - free space; the grip is
 //     detected again before the next P1.
 //  5. Tension: A pulls along the thread direction until the force sensor reads the
-//     threshold (at most max_travel; above force_limit is a failure).
+//     threshold (at most max_travel; above force_limit is a failure), open loop through its
+//     correction with the camera paused (pause_vision_in_tension).
 // Every servoed motion runs at the control period: the reference sampled at the elapsed
 // (R-scaled) time, mapped through the frames as measured, converted to the flange by the
 // arm's hand-eye correction (hand_eye_correction.hpp, updated at every camera frame from
