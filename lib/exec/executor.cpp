@@ -362,6 +362,21 @@ struct Executor::Impl {
     if (use_vision) settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
   }
 
+  // The tool seen at T_c_tool as the executor's own estimates place it (none before the
+  // correction has samples): a driver commanded with the run's rigid fit (weight w_rigid
+  // > 0), the view blended with where that fit and the joints put it; robot C, the mandrel
+  // as the slot estimate maps every view (orientation from C's encoders and the run's mean
+  // hand-eye rotation, position half from them): the stitch is sewn in the slot measured
+  // that way, so a delivery is judged by it too (design A, seed 7, slot 9: C seen 1.02 mm,
+  // 0.43 deg off, 0.004 mm by its joints, and the stitch was not sewn).
+  std::optional<geom::Pose> fusedTool(int arm, const geom::Pose& T_c_tool, double w_rigid) const {
+    if (corr[arm].samples() == 0) return std::nullopt;
+    const geom::Pose T_r_ee = robot::forwardKinematics(cell.arms[arm].model, state[arm].q);
+    if (w_rigid > 0) return geom::interpolate(T_c_tool, corr[arm].predictRigid(T_r_ee, T_ee_tool[arm]), w_rigid);
+    if (arm == kC) return slot.mandrel(T_c_tool * T_ee_tool[kC].inverse() * T_ee_body[kC], T_r_ee, corr[kC]);
+    return std::nullopt;
+  }
+
   // Holds the target, servoing, until the tool is seen within tolerance; returns the error.
   double settle(int arm, const geom::Pose& T_c_tool, double tol_p, double tol_r,
                 ExecFailure failure = ExecFailure::ServoNotConverged, double soft_factor = 0) {
@@ -394,21 +409,8 @@ struct Executor::Impl {
         const geom::PoseError f = geom::poseError(*seen, T_c_tool);
         push(ep, f.translation);
         push(er, f.rotation);
-        if (w_rigid > 0 && corr[arm].samples() > 0) {
-          const geom::Pose T_c_rigid =
-              corr[arm].predictRigid(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]);
-          const geom::PoseError g = geom::poseError(geom::interpolate(*seen, T_c_rigid, w_rigid), T_c_tool);
-          push(fp, g.translation);
-          push(fr, g.rotation);
-        } else if (arm == kC && corr[kC].samples() > 0) {
-          // C's fused view: the mandrel as the slot estimate maps every view (orientation
-          // from C's encoders and the run's mean hand-eye rotation, position half from
-          // them): the stitch is sewn in the slot measured that way, so the delivery is
-          // judged by it too (design A, seed 7, slot 9: C seen 1.02 mm, 0.43 deg off, 0.004
-          // mm by its joints, and the stitch was not sewn).
-          const geom::Pose T_c_a = *seen * T_ee_tool[kC].inverse() * T_ee_body[kC];
-          const geom::PoseError g = geom::poseError(
-              slot.mandrel(T_c_a, robot::forwardKinematics(cell.arms[kC].model, state[kC].q), corr[kC]), T_c_tool);
+        if (const std::optional<geom::Pose> fused = fusedTool(arm, *seen, w_rigid)) {
+          const geom::PoseError g = geom::poseError(*fused, T_c_tool);
           push(fp, g.translation);
           push(fr, g.rotation);
         }
