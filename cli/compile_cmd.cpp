@@ -18,7 +18,7 @@ Run addCompileCommand(CLI::App& app) {
     int retries = 2;
     double margin_deg = 5.0;
     double depth_margin_mm = program::CompileOptions{}.depth_margin * 1e3;
-    bool force = false;
+    bool force = false, as_learned = false;
   };
   auto a = std::make_shared<Args>();
   app.add_option("PLAN", a->plan, "Sewing plan (stentsew: plan/1) made with the same cell")->required();
@@ -39,6 +39,8 @@ Run addCompileCommand(CLI::App& app) {
                  "along the slot's normal: wire clearance for a longer stitch, millimetres")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_flag("--as-learned", a->as_learned,
+               "Keep P1-P3's needle poses in the fabric as learned (default: on one circle about the needle's axis)");
   app.add_flag("--force", a->force, "Accept a plan made for another cell file (its deliveries are still checked)");
   return [a](const Console& con) {
     using Clock = std::chrono::steady_clock;
@@ -53,6 +55,7 @@ Run addCompileCommand(CLI::App& app) {
     opt.recovery.on_failure = a->on_failure == "abort" ? program::RecoveryPolicy::OnFailure::Abort
                                                        : program::RecoveryPolicy::OnFailure::Skip;
     opt.force = a->force;
+    opt.needle_circle = !a->as_learned;
     con.progress("compile: checking reach and limits");
     const program::CompileResult r = program::compileProgram(in, opt);
     con.progressDone();

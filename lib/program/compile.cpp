@@ -229,6 +229,18 @@ CompileResult compileProgram(const CompileInputs& in, const CompileOptions& opt)
   for (Reference& r : prog.cycle)
     if (r.frame == "s0")
       for (geom::Pose& T : r.T_frame_tool) T = T_s0_aim * T;
+  if (opt.needle_circle) {
+    const NeedleCircleResult nc = constrainToNeedleCircle(in.demos.needle, prog.cycle[0].T_frame_tool,
+                                                          prog.cycle[1].T_frame_tool, prog.cycle[2].T_frame_tool,
+                                                          opt.needle_circle_options);
+    if (nc.constrained()) {
+      prog.needle_circle.applied = true;
+      prog.needle_circle.centre_s0 = nc.centre_s0;
+      prog.needle_circle.axis_s0 = nc.axis_s0;
+    } else {
+      warnings.push_back(fmt::format("{}: {}", prim_file, nc.message));
+    }
+  }
 
   // Reach: the moving arm's flange along every reference, frames anchored nominally.
   // An arm that holds the needle from one primitive into the next cannot re-configure in

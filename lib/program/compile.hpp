@@ -33,6 +33,7 @@
 #include "demo/demonstrated_stitch.hpp"
 #include "learn/primitive.hpp"
 #include "plan/plan_file.hpp"
+#include "program/needle_circle.hpp"
 #include "program/program.hpp"
 #include "program/reach.hpp"
 #include "vision/needle_model.hpp"
@@ -83,6 +84,9 @@ struct CompileOptions {
   // at seed 8: 0.05 mm 29 / 36 sewn, 5 touching; 0.08 mm 33 / 36, 1 touching; stitch 4.15
   // and 4.10 mm).
   double depth_margin = 0.08e-3;                    // m, >= 0
+  // P1-P3's needle poses in the fabric put on one circle (program/needle_circle.hpp).
+  bool needle_circle = true;
+  NeedleCircleOptions needle_circle_options;
   double tension_max_travel = 0.12;                 // m (beyond the thread's slack)
   double tension_speed = 0.01;                      // m/s
   double tension_force_limit_factor = 5.0;          // force_limit = min(range, factor * threshold)

@@ -188,8 +188,19 @@ Program readProgramView(const YamlView& top) {
   }
 
   const YamlView cy = top["cycle"];
-  cy.allowKeys({"duration_demo", "duration", "initial_state", "primitives", "gripper_events", "tension", "depth_margin"});
+  cy.allowKeys({"duration_demo", "duration", "initial_state", "primitives", "gripper_events", "tension", "depth_margin",
+                "needle_circle"});
   p.depth_margin = cy.has("depth_margin") ? cy["depth_margin"].asDouble(0, 1e-3) : 0.0;
+  if (cy.has("needle_circle")) {
+    const YamlView nc = cy["needle_circle"];
+    nc.allowKeys({"centre", "axis"});
+    p.needle_circle.applied = true;
+    p.needle_circle.centre_s0 = nc["centre"].asVector(3);
+    if (p.needle_circle.centre_s0.norm() > 0.05)
+      nc["centre"].fail(fmt::format("{:.1f} mm from the slot: expected the needle's circle at the slot",
+                                    1e3 * p.needle_circle.centre_s0.norm()));
+    p.needle_circle.axis_s0 = readUnit(nc["axis"]);
+  }
   const YamlView init = cy["initial_state"];
   init.allowKeys({"A", "B", "needle"});
   if (init["A"].asString() != "closed") init["A"].fail("the cycle starts with driver A closed on the needle (Table I)");
@@ -451,6 +462,14 @@ std::string programToYaml(const Program& p) {
   out << YAML::Key << "duration_demo" << YAML::Value << p.cycle_duration_demo;
   out << YAML::Key << "duration" << YAML::Value << p.cycle_duration;
   if (p.depth_margin > 0) out << YAML::Key << "depth_margin" << YAML::Value << p.depth_margin;
+  if (p.needle_circle.applied) {
+    out << YAML::Key << "needle_circle" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "centre"
+        << YAML::Value;
+    emitVector(out, p.needle_circle.centre_s0);
+    out << YAML::Key << "axis" << YAML::Value;
+    emitVector(out, p.needle_circle.axis_s0);
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "initial_state" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "A"
       << YAML::Value << "closed" << YAML::Key << "B" << YAML::Value << "open" << YAML::Key << "needle"
       << YAML::Value << "A" << YAML::EndMap;
@@ -607,6 +626,10 @@ void printCompileSummary(std::ostream& os, const Program& p) {
     os << fmt::format("demonstrated stitch {:.2f} +- {:.2f} mm ({} trials){}\n", 1e3 * p.demonstrated_stitch.size,
                       1e3 * p.demonstrated_stitch.sd, p.demonstrated_stitch.trials,
                       p.depth_margin > 0 ? fmt::format("; P1-P3 {:.2f} mm deeper", 1e3 * p.depth_margin) : "");
+  if (p.needle_circle.applied)
+    os << fmt::format("in the fabric the needle turns about its axis through ({:.3f}, {:.3f}, {:.3f}) mm in s0\n",
+                      1e3 * p.needle_circle.centre_s0.x(), 1e3 * p.needle_circle.centre_s0.y(),
+                      1e3 * p.needle_circle.centre_s0.z());
   for (const auto& r : p.reach)
     os << fmt::format("arm {}: least joint-limit margin {:.1f} deg ({} at {} step {}; required {:.1f} deg)\n", r.arm,
                       r.min_margin * kDeg, r.joint, r.primitive == 0 ? std::string("tension pull") : fmt::format("P{}", r.primitive),

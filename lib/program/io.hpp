@@ -16,6 +16,7 @@
 //     duration_demo: s             # sum of the demonstrated durations
 //     duration: s                  # after R
 //     depth_margin: m              # optional (absent: 0): P1-P3 lowered along -z_s by it
+//     needle_circle: {centre: [3] m, axis: [3]}  # optional: P1-P3's in-fabric poses on it (s0)
 //     initial_state: {A: closed, B: open, needle: A}
 //     primitives:                  # P1..P5 (Table I)
 //       - {index, tool, frame, arm, anchor, grip (needle tools: T_d_n), duration_demo, duration,

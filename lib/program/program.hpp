@@ -154,6 +154,13 @@ struct Program {
   // How far compile lowered the slot-anchored references (P1-P3) along -z_s below the
   // demonstrated mean (CompileOptions::depth_margin); they include it. 0 when absent.
   double depth_margin = 0;  // m
+  // The circle compile put the in-fabric needle poses of P1-P3 on (program/needle_circle.hpp),
+  // in s0 (after the depth margin); absent (applied = false) when they are as learned.
+  struct NeedleCircle {
+    bool applied = false;
+    Eigen::Vector3d centre_s0 = Eigen::Vector3d::Zero();  // m
+    Eigen::Vector3d axis_s0 = Eigen::Vector3d::UnitZ();   // unit
+  } needle_circle;
   // The stitch the demonstrations sewed (demo/demonstrated_stitch.hpp), the size the sewn
   // stitches are compared with: mean and sd over the `trials` where it was found (m);
   // trials = 0 when unknown (none found, or a file without the key).

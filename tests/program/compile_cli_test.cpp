@@ -72,13 +72,15 @@ TEST(CompileCli, CompilesThePrimitivesLearnedFromTheShippedDemonstrations) {
   const std::string prims = f.dir + "/learned.yaml", out = f.dir + "/learned.program.yaml";
   auto r = runCli("learn '" + std::string(STENTSEW_SOURCE_DIR) + "/demos' -o '" + prims + "' --quiet", f.dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  r = runCli("compile '" + f.plan + "' '" + prims + "' -o '" + out + "' --cell '" + f.cell + "'", f.dir);
+  r = runCli("compile '" + f.plan + "' '" + prims + "' -o '" + out + "' --cell '" + f.cell + "' --as-learned", f.dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const Program p = readProgram(out);
+  EXPECT_FALSE(p.needle_circle.applied);
   const learn::PrimitiveSet set = learn::readPrimitives(prims);
   for (int i = 0; i < 5; ++i) {
-    // The program's time axis is the learned one, scaled by R; the poses are the GMR means,
-    // the slot-anchored ones lowered by the default depth margin along -z_s.
+    // The program's time axis is the learned one, scaled by R; the poses are the GMR means
+    // (--as-learned: the in-fabric ones not put on the needle's circle), the slot-anchored
+    // ones lowered by the default depth margin along -z_s.
     ASSERT_EQ(p.cycle[i].size(), set.primitives[i].t.size());
     EXPECT_NEAR(p.cycle[i].duration, set.primitives[i].duration_scaled, 1e-6);
     geom::Pose T_aim = geom::Pose::Identity();

@@ -103,12 +103,14 @@ TEST(Compile, ReferencesRunOnTheRScaledTimeAxis) {
 // driver mounting and the grip), within the joint limits less the margin.
 // The depth margin lowers P1-P3 (anchored on the slot) rigidly along -z_s and leaves the
 // needle-anchored P4-P5 and B's grip alone: compiled with and without it, every
-// slot-anchored pose differs by exactly Trans(0, 0, -margin) in s0.
+// slot-anchored pose differs by exactly Trans(0, 0, -margin) in s0 (the references as
+// learned: the needle's circle is fitted to the poses in the fabric, which the margin changes).
 TEST(Compile, DepthMarginLowersTheSlotAnchoredPrimitivesRigidly) {
   const Fixture& f = fixture();
   CompileOptions none, deep;
   none.depth_margin = 0;
   deep.depth_margin = 0.3e-3;
+  none.needle_circle = deep.needle_circle = false;
   const CompileResult a = compileProgram(f.inputs, none), b = compileProgram(f.inputs, deep);
   ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
   EXPECT_EQ(a.program.depth_margin, 0);
@@ -133,6 +135,47 @@ TEST(Compile, DepthMarginLowersTheSlotAnchoredPrimitivesRigidly) {
   CompileOptions bad;
   bad.depth_margin = -1e-4;
   EXPECT_THROW(compileProgram(f.inputs, bad), std::invalid_argument);
+}
+
+// The needle's circle (program/needle_circle.hpp) on the learned primitives: every needle
+// pose of P1-P3 in the fabric, B's P2 through its grip included, has the recorded centre
+// and axis; the poses far from the fabric and P4-P5 are as learned; B's grip is unchanged.
+TEST(Compile, TheNeedleTurnsOnOneCircleInTheFabric) {
+  const Fixture& f = fixture();
+  CompileOptions learned;
+  learned.needle_circle = false;
+  const CompileResult a = compileProgram(f.inputs, learned), b = compileProgram(f.inputs);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  EXPECT_FALSE(a.program.needle_circle.applied);
+  ASSERT_TRUE(b.program.needle_circle.applied);
+  const Eigen::Vector3d c = b.program.needle_circle.centre_s0, ax = b.program.needle_circle.axis_s0;
+  const vision::NeedleModel& needle = f.inputs.demos.needle;
+  const geom::Pose grip_a = a.program.cycle[1].T_frame_tool.front().inverse() * a.program.cycle[0].T_frame_tool.back();
+  const geom::Pose grip_b = b.program.cycle[1].T_frame_tool.front().inverse() * b.program.cycle[0].T_frame_tool.back();
+  EXPECT_TRUE(testing::posesNear(grip_a, grip_b, 1e-12, 1e-12));
+  int on_circle = 0, as_learned = 0;
+  for (int i = 0; i < 5; ++i) {
+    const Reference &x = a.program.cycle[i], &y = b.program.cycle[i];
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const geom::Pose learned_n = i == 1 ? geom::Pose(x.T_frame_tool[k] * grip_a) : x.T_frame_tool[k];
+      const geom::Pose circle_n = i == 1 ? geom::Pose(y.T_frame_tool[k] * grip_b) : y.T_frame_tool[k];
+      const double h = i < 3 ? lowestArcHeight(needle, learned_n, 33) : INFINITY;
+      if (h < 0) {
+        EXPECT_LT((circle_n.translation() - c).norm(), 1e-12) << "P" << i + 1 << " step " << k;
+        EXPECT_LT((circle_n.linear().col(2) - ax).norm(), 1e-12) << "P" << i + 1 << " step " << k;
+        ++on_circle;
+      } else if (h >= NeedleCircleOptions{}.blend_height) {
+        EXPECT_TRUE(y.T_frame_tool[k].isApprox(x.T_frame_tool[k], 1e-15)) << "P" << i + 1 << " step " << k;
+        ++as_learned;
+      }
+    }
+  }
+  EXPECT_GT(on_circle, 50);
+  EXPECT_GT(as_learned, 100);
+  // The learned needle's centre wandered in the fabric; the circle's lies among those centres.
+  EXPECT_GT(c.z(), 3.0e-3);
+  EXPECT_LT(c.z(), 3.6e-3);
 }
 
 TEST(Compile, NominalJointPathsReproduceTheReferences) {

@@ -40,6 +40,10 @@ TEST(ProgramIo, RoundTripKeepsEveryField) {
   EXPECT_EQ(b.primitives.path, a.primitives.path);
   EXPECT_EQ(b.cell.referenced.size(), a.cell.referenced.size());
   EXPECT_TRUE(testing::posesNear(b.cell.T_c_sew, a.cell.T_c_sew, 1e-11, 1e-10));
+  ASSERT_TRUE(a.needle_circle.applied);
+  EXPECT_TRUE(b.needle_circle.applied);
+  EXPECT_LT((b.needle_circle.centre_s0 - a.needle_circle.centre_s0).norm(), 1e-12);
+  EXPECT_LT((b.needle_circle.axis_s0 - a.needle_circle.axis_s0).norm(), 1e-12);
   for (int i = 0; i < 5; ++i) {
     const Reference &x = a.cycle[i], &y = b.cycle[i];
     EXPECT_EQ(y.tool, x.tool);
@@ -78,6 +82,7 @@ TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
   YAML::Node n = YAML::Load(programToYaml(small));
   n["tolerances"].remove("needle_slide");
   n["cycle"].remove("depth_margin");
+  n["cycle"].remove("needle_circle");
   n.remove("demonstrated_stitch");
   YAML::Emitter e;
   e.SetDoublePrecision(17);
@@ -85,6 +90,8 @@ TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
   const Program old = parseProgram(e.c_str(), "old.yaml");
   EXPECT_EQ(old.tolerances.needle_slide, 0.0);
   EXPECT_EQ(old.depth_margin, 0.0);
+  EXPECT_FALSE(old.needle_circle.applied);
+  EXPECT_EQ(programToYaml(old).find("needle_circle"), std::string::npos);
   EXPECT_EQ(old.demonstrated_stitch.trials, 0);  // unknown: the report leaves it out
   EXPECT_EQ(programToYaml(old).find("demonstrated_stitch"), std::string::npos);
 }
@@ -136,6 +143,9 @@ TEST(ProgramIo, RejectsBadPrograms) {
   expectError([](YAML::Node& n) { n["tolerances"]["servo_position"] = 0.0; }, "tolerances.servo_position");
   expectError([](YAML::Node& n) { n["tolerances"]["needle_slide"] = -0.1; }, "tolerances.needle_slide");
   expectError([](YAML::Node& n) { n["cycle"]["depth_margin"] = 0.01; }, "cycle.depth_margin");
+  expectError([](YAML::Node& n) { n["cycle"]["needle_circle"]["axis"][1] = 2.0; }, "cycle.needle_circle.axis");
+  expectError([](YAML::Node& n) { n["cycle"]["needle_circle"]["centre"][2] = 0.3; }, "cycle.needle_circle.centre");
+  expectError([](YAML::Node& n) { n["cycle"]["needle_circle"]["radius"] = 0.004; }, "cycle.needle_circle.radius");
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["size"] = -0.004; }, "demonstrated_stitch.size");
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["trials"] = 2.5; }, "demonstrated_stitch.trials");
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["mean"] = 0.004; }, "demonstrated_stitch.mean");
