@@ -82,8 +82,9 @@ struct CompileOptions {
   // more wire clearance and a ~0.33 mm longer stitch (a half-circle 8 mm needle). README,
   // "Where it stands", has the measured trade-off (with the two-view grip, designs A and C
   // at seed 8: 0.05 mm 29 / 36 sewn, 5 touching; 0.08 mm 33 / 36, 1 touching; stitch 4.15
-  // and 4.10 mm).
-  double depth_margin = 0.08e-3;                    // m, >= 0
+  // and 4.10 mm). With the needle's circle (below) the 124 of issue 6 sewed 4.18 mm stitches
+  // at 0.08 mm (115 / 124, 5 touching) and 4.23 mm at 0.10 mm (118 / 124, 3 touching).
+  double depth_margin = 0.10e-3;                    // m, >= 0
   // P1-P3's needle poses in the fabric put on one circle (program/needle_circle.hpp).
   bool needle_circle = true;
   NeedleCircleOptions needle_circle_options;
