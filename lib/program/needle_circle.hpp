@@ -4,9 +4,9 @@
 // cuts the fabric or moves the wire under the stent, which the stitch model scores as it is.
 // Each demonstration turns the needle so (lib/demo/synthesiser.hpp), each about its own
 // circle, but the GMR mean of five trials does not: on the shipped demonstrations the
-// learned P1-P3 needle centre wanders by ~0.2 mm in height while the needle is in the fabric
-// (3.29-3.47 mm above the slot), and its highest point, in P2 and early in P3, is where the
-// needle passes closest under the wire.
+// learned P1-P3 needle centre wanders by ~0.2 mm in height while the needle is in the
+// fabric (3.29-3.47 mm above the slot with a 0.08 mm depth margin), and its highest point,
+// in P2 and early in P3, is where the needle passes closest under the wire.
 //
 // constrainToNeedleCircle replaces the needle's pose wherever the needle is in, or about to
 // enter or leave, the fabric by the pose on one circle: centre c and axis a fitted to the
