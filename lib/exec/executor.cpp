@@ -109,7 +109,11 @@ struct Executor::Impl {
   // A's grip as expected from its last grasp (P4 seats the needle anew), carried from
   // stitch to stitch; unset: the program's P1 grip.
   std::optional<geom::Pose> grip_A;
-  geom::Pose grip_B = geom::Pose::Identity();  // B's expected grip since it last closed (P2)
+  // B's grip since it last closed (P2): the needle as it lay when B closed on it. A needle
+  // that A clamps too, or that passes through the fabric, is not dragged into B's jaws
+  // (DESIGN.md's cell; sim_world.hpp): B holds it so through P3, and it seats
+  // (seatedGrip) only once B alone holds it clear of the fabric.
+  geom::Pose grip_B = geom::Pose::Identity();
   // The slot as measured (slot_estimate.hpp) and as the primitives use it (the sewing pose
   // in replay).
   SlotEstimate slot;
@@ -926,7 +930,7 @@ struct Executor::Impl {
     phase = "B grasps the needle";
     approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
     jaw(kB, true);
-    grip_B = seatedGrip(P[1].T_frame_tool.front().inverse() * P[0].T_frame_tool.back(), P[2].T_d_n);
+    grip_B = P[1].T_frame_tool.front().inverse() * P[0].T_frame_tool.back();
     phase = "P2";
     follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
     phase = "A releases the needle";
@@ -937,7 +941,9 @@ struct Executor::Impl {
       approach(kA, T_c_dA_release, away, false);
     }
     // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
-    // B closed on the needle where P1 left it: its grip is the seated one.
+    // B closed on the needle where P1 left it and holds it as it lay (the seated grip put
+    // P3's closest pass under the wire 0.03-0.05 mm higher than P1's on average, design A
+    // and C on seed 7; as it lies, -0.005 and +0.013 mm).
     const geom::Pose T_dB_n = grip_B;
     phase = "P3";
     follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); }, &T_dB_n);
@@ -945,16 +951,18 @@ struct Executor::Impl {
     // 4. P4: driver A in the needle frame (the needle held by B, as seen now).
     phase = "needle in B after P3";
     geom::Pose T_c_n_P4 = T_c_si * P[2].T_frame_tool.back();
+    // Clear of the fabric the needle has seated in B's jaws (and slipped).
+    const geom::Pose T_dB_n_seated = seatedGrip(T_dB_n, T_dB_n);
     if (use_vision) {
       const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
       if (opt.mode == ExecMode::Full) {
-        const geom::Pose g = grip(kB, T_dB_n, 3, "after P3 (hand-over to B)", true, true);
+        const geom::Pose g = grip(kB, T_dB_n_seated, 3, "after P3 (hand-over to B)", true, true);
         // Back to where P3 ended; the needle there is B's pose times the detected grip.
         // (Loosely: the needle's frame for P4 is measured where B stops.)
         transitFromAbove(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), false, true);
         T_c_n_P4 = seenOrFail(kB) * g;
       } else {
-        T_c_n_P4 = T_c_dB_P3_end * T_dB_n;
+        T_c_n_P4 = T_c_dB_P3_end * T_dB_n_seated;
       }
     }
     graspFromB(T_c_n_P4);
@@ -1042,7 +1050,7 @@ struct Executor::Impl {
     if (!a_closed && !b_closed) throw Unrecoverable{"neither driver holds the needle: it cannot be restored"};
     if (b_closed && !a_closed) {
       phase = "handing the needle back to A";
-      geom::Pose g = grip_B;
+      geom::Pose g = seatedGrip(grip_B, grip_B);
       if (opt.mode == ExecMode::Full) {
         const auto found = presentAndDetect(kB, g, 3, true);
         if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};
