@@ -111,8 +111,8 @@ struct Executor::Impl {
   std::optional<geom::Pose> grip_A;
   // B's grip since it last closed (P2): the needle as it lay when B closed on it. A needle
   // that A clamps too, or that passes through the fabric, is not dragged into B's jaws
-  // (DESIGN.md's cell; sim_world.hpp): B holds it so through P3, and it seats
-  // (seatedGrip) only once B alone holds it clear of the fabric.
+  // (closedGrip): B holds it so through P3, and it seats only once B alone holds it clear
+  // of the fabric.
   geom::Pose grip_B = geom::Pose::Identity();
   // The slot as measured (slot_estimate.hpp) and as the primitives use it (the sewing pose
   // in replay).
@@ -805,14 +805,6 @@ struct Executor::Impl {
     return T_c_si;
   }
 
-  // The grip a driver closing its jaws at T_d_n (the needle as the executor believes it in
-  // the jaws' frame) ends with: the jaws centre the wire and lay it flat
-  // (vision::closeJaws); `fallback` when no wire lies within the jaws.
-  geom::Pose seatedGrip(const geom::Pose& T_d_n, const geom::Pose& fallback) const {
-    const std::optional<vision::JawClosure> c = vision::closeJaws(needle, opt.jaws, T_d_n);
-    return c ? c->T_d_n_seated : fallback;
-  }
-
   geom::Pose expectedGripA() const { return grip_A.value_or(prog.cycle[0].T_d_n); }
 
   geom::Pose backedOff(const geom::Pose& T_c_d) const {
@@ -874,7 +866,8 @@ struct Executor::Impl {
     phase = "P4";
     follow(kA, P[3], [&](const geom::Pose& T_n_dA) { return geom::Pose(T_c_n_P4 * T_n_dA); });
     jaw(kA, true);
-    grip_A = seatedGrip(P[3].T_frame_tool.back().inverse(), P[4].T_d_n);
+    // Seated once B lets go (just below): the grip the next P1's detection expects.
+    grip_A = closedGrip(needle, opt.jaws, P[3].T_frame_tool.back().inverse(), false);
     phase = "B releases the needle";
     jaw(kB, false);
     if (use_vision) {
@@ -930,7 +923,7 @@ struct Executor::Impl {
     phase = "B grasps the needle";
     approach(kB, backedOff(T_c_dB_P2), T_c_dB_P2);
     jaw(kB, true);
-    grip_B = P[1].T_frame_tool.front().inverse() * P[0].T_frame_tool.back();
+    grip_B = closedGrip(needle, opt.jaws, P[1].T_frame_tool.front().inverse() * P[0].T_frame_tool.back(), true);
     phase = "P2";
     follow(kB, P[1], [&](const geom::Pose& T_s_dB) { return geom::Pose(T_c_si * T_s_dB); });
     phase = "A releases the needle";
@@ -952,7 +945,7 @@ struct Executor::Impl {
     phase = "needle in B after P3";
     geom::Pose T_c_n_P4 = T_c_si * P[2].T_frame_tool.back();
     // Clear of the fabric the needle has seated in B's jaws (and slipped).
-    const geom::Pose T_dB_n_seated = seatedGrip(T_dB_n, T_dB_n);
+    const geom::Pose T_dB_n_seated = closedGrip(needle, opt.jaws, T_dB_n, false);
     if (use_vision) {
       const geom::Pose T_c_dB_P3_end = seenTool(kB).value_or(T_c_n_P4 * T_dB_n.inverse());
       if (opt.mode == ExecMode::Full) {
@@ -1050,7 +1043,7 @@ struct Executor::Impl {
     if (!a_closed && !b_closed) throw Unrecoverable{"neither driver holds the needle: it cannot be restored"};
     if (b_closed && !a_closed) {
       phase = "handing the needle back to A";
-      geom::Pose g = seatedGrip(grip_B, grip_B);
+      geom::Pose g = closedGrip(needle, opt.jaws, grip_B, false);
       if (opt.mode == ExecMode::Full) {
         const auto found = presentAndDetect(kB, g, 3, true);
         if (!found) throw Unrecoverable{"the needle is in neither driver after the failed attempt"};

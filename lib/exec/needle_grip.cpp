@@ -60,4 +60,11 @@ geom::Pose gripFromDetection(const GripSearch& search, const geom::Pose& T_d_n_f
   return search.flipped ? geom::Pose(T_d_n_found * arcFlip(search.model)) : T_d_n_found;
 }
 
+geom::Pose closedGrip(const vision::NeedleModel& needle, const vision::JawModel& jaws, const geom::Pose& T_d_n,
+                      bool held_elsewhere) {
+  if (held_elsewhere) return T_d_n;
+  const std::optional<vision::JawClosure> c = vision::closeJaws(needle, jaws, T_d_n);
+  return c ? c->T_d_n_seated : T_d_n;
+}
+
 }  // namespace stentsew::exec

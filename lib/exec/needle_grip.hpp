@@ -30,4 +30,14 @@ GripSearch gripSearchAt(const vision::NeedleModel& needle, const geom::Pose& T_d
 // The needle's pose from a detection made with `search.model`.
 geom::Pose gripFromDetection(const GripSearch& search, const geom::Pose& T_d_n_found);
 
+// The grip of jaws that closed on a needle lying at T_d_n in their frame (as the executor
+// believes it). `held_elsewhere`: the other driver clamps it or it passes through the
+// fabric, so the closing jaws cannot drag it: gripped as it lies (T_d_n). Otherwise it
+// seats (vision::closeJaws: the wire's point nearest the jaws' axis centred between the
+// faces, laid across them); as it lies when no wire is within the jaws. The cell's needle
+// seats later, once these jaws alone hold it clear of the fabric: call again then with
+// held_elsewhere = false. (The grip's random slip is the detector's to find.)
+geom::Pose closedGrip(const vision::NeedleModel& needle, const vision::JawModel& jaws, const geom::Pose& T_d_n,
+                      bool held_elsewhere);
+
 }  // namespace stentsew::exec

@@ -1,10 +1,16 @@
 // Searching around a non-nominal grip: the decomposition into a model with another grip
-// angle (and possibly the arc flipped) reproduces the needle's point set and pose.
+// angle (and possibly the arc flipped) reproduces the needle's point set and pose. A
+// closing grip as the simulated cell makes it.
 #include "exec/needle_grip.hpp"
 
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "robot/ik.hpp"
+#include "sim/sim_cell.hpp"
+#include "sim/sim_fixtures.hpp"
+#include "support/geom_checks.hpp"
 
 namespace stentsew::exec {
 namespace {
@@ -61,6 +67,49 @@ TEST(NeedleGrip, AGivenGripAngleDescribesTheSamePose) {
     EXPECT_LE(gripSearchAt(needle, T, needle.arc + 1).model.grip_angle, needle.arc);
     EXPECT_GE(gripSearchAt(needle, T, -1).model.grip_angle, 0.0);
   }
+}
+
+// The executor's model of a closing grip against the simulated cell's physics
+// (sim_world.hpp), which it must not see at run time: B's jaws close 0.15 mm off the
+// wire's centre between the faces and tilted 3 deg out of their plane, on the needle A
+// clamps. While A holds it, the cell leaves it as it lies (closedGrip with held_elsewhere),
+// not seated; once A lets go it seats (no slip in this cell) as closedGrip without.
+TEST(NeedleGrip, AClosingGripIsTheCellsAsItLiesThenSeated) {
+  cell::CellConfig cell = cell::readCellConfig(sim::test::defaultCellFile());
+  cell.arms[0].T_w_base.translation().y() = -0.62;  // B reaches A's needle at home
+  cell.arms[1].T_w_base.translation().y() = 0.62;
+  const design::DesignTruth truth = sim::test::analyticTruth();
+  const geom::Pose T_w_n = sim::makeSimCell(cell, sim::SimNoise::none(), truth, 4).world->T_w_n();
+  vision::NeedleModel atB;
+  atB.grip_angle = 2.6;  // near the tip
+  geom::Pose off = geom::Pose::Identity();
+  off.translation() = Eigen::Vector3d(0, 0.15e-3, 0.1e-3);
+  off.linear() = Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const geom::Pose T_w_dB = T_w_n * (off * atB.T_d_n_nominal()).inverse();
+  robot::IkOptions ik_options;
+  ik_options.max_starts = 32;
+  const robot::IkResult ik =
+      robot::solveIk(cell.arms[1].model, cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse(),
+                     cell.arms[1].q_home, ik_options);
+  ASSERT_TRUE(ik.ok()) << ik.message;
+  sim::SimOptions o;
+  o.q_initial[1] = ik.q;
+  sim::SimCell sim = sim::makeSimCell(cell, sim::SimNoise::none(), truth, 4, o);
+  sim::SimWorld& w = *sim.world;
+  const auto waitJaws = [&] { sim.drivers.clock->sleepUntil(sim.drivers.clock->now() + w.options().jaw_time + 0.02); };
+  const geom::Pose T_dB_n_closing = w.T_w_d(1).inverse() * w.T_w_n();  // where B closes on it
+  const geom::Pose seated = closedGrip(w.options().needle, w.options().jaws, T_dB_n_closing, false);
+  ASSERT_GT(geom::poseError(seated, T_dB_n_closing).translation, 0.1e-3);  // seating moves it here
+
+  sim.drivers.needleDriver('B').close();
+  waitJaws();
+  ASSERT_TRUE(w.holds(0) && w.holds(1));
+  EXPECT_TRUE(testing::posesNear(w.T_d_n(1), closedGrip(w.options().needle, w.options().jaws, T_dB_n_closing, true),
+                                 1e-9, 1e-9));
+  sim.drivers.needleDriver('A').open();
+  waitJaws();
+  ASSERT_TRUE(w.holds(1) && !w.holds(0));
+  EXPECT_TRUE(testing::posesNear(w.T_d_n(1), seated, 1e-9, 1e-9));
 }
 
 }  // namespace
