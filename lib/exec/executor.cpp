@@ -350,7 +350,11 @@ struct Executor::Impl {
           from && (from->translation() - T_c_tool.translation()).norm() < opt.linear_range) {
         const geom::PoseError d = geom::poseError(*from, T_c_tool);
         const double T = std::max({opt.approach_time, d.translation / opt.linear_speed, d.rotation / opt.linear_turn_rate});
-        moveLinear(arm, *from, T_c_tool, T);
+        // In free space, as a joint-space transit is: an adaptor lost on the way (a grazing
+        // face, the other driver in front: B going back above P3's end lost it on design B's
+        // slot 6 and design C's slot 4, seed 8, whose run then stopped) does not end it; the
+        // settle at its end needs it seen.
+        moveLinear(arm, *from, T_c_tool, T, false);
         settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
         return;
       }
@@ -738,16 +742,22 @@ struct Executor::Impl {
     // pull left it): losing its adaptor there or seeing it off (lifted towards the camera,
     // its faces can all be grazing: 4 of 18 puncture trials lost it lifted from its home,
     // and one attempt saw it 2.5 mm off while its joints were on target) leaves the
-    // presentation to the joint-space transit.
+    // presentation to the joint-space transit. Any other driver (B after P3: the needle just
+    // drawn out of the fabric, its thread through it) that loses its adaptor in the lift
+    // finishes it through its correction, open loop (E is good to ~0.1 mm, the path is
+    // clear), and the presentation follows (design C on seed 8 lost B there, then again in
+    // the restore, and the run stopped).
     if (const std::optional<geom::Pose> seen = seenTool(driver)) {
       geom::Pose lifted = *seen;
       lifted.translation().z() -= opt.present_lift;
       try {
         approach(driver, *seen, lifted, false);
       } catch (const AttemptFailed& f) {
-        if (driver != kA || after_primitive != 0 ||
-            (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged))
-          throw;
+        if (f.failure != ExecFailure::TrackingLost && f.failure != ExecFailure::ServoNotConverged) throw;
+        if (driver != kA || after_primitive != 0) {
+          commandTool(driver, lifted, opt.approach_time);
+          wait(opt.approach_time);
+        }
       }
     }
     const std::optional<geom::Pose> T = presentAndDetect(driver, expected, after_primitive, near_expected);
@@ -828,13 +838,15 @@ struct Executor::Impl {
   }
 
   // The tool servoed along the straight line from `from` to `to` in `duration` s (smooth
-  // start and stop), without a settle.
-  void moveLinear(int arm, const geom::Pose& from, const geom::Pose& to, double duration) {
+  // start and stop), without a settle. `require_tracking`: a tracking timeout ends it (else
+  // the line goes on through the correction while the adaptor is unseen, as a transit).
+  void moveLinear(int arm, const geom::Pose& from, const geom::Pose& to, double duration,
+                  bool require_tracking = true) {
     const double t0 = now();
     for (double t = opt.control_period; t < duration + 1e-9; t += opt.control_period) {
       const double s = std::min(1.0, (t + opt.arm_lag) / duration);
       commandTool(arm, geom::interpolate(from, to, s * s * (3 - 2 * s)), opt.control_period);
-      requireTracking(arm);
+      if (require_tracking) requireTracking(arm);
       tick(t0 + t);
     }
   }
@@ -952,6 +964,7 @@ struct Executor::Impl {
         const geom::Pose g = grip(kB, T_dB_n_seated, 3, "after P3 (hand-over to B)", true, true);
         // Back to where P3 ended; the needle there is B's pose times the detected grip.
         // (Loosely: the needle's frame for P4 is measured where B stops.)
+        phase = "B back to P3's end";
         transitFromAbove(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), false, true);
         T_c_n_P4 = seenOrFail(kB) * g;
       } else {
