@@ -471,49 +471,40 @@ TEST(RunFaults, BShowsTheNeedleAfterP3FromOneView) {
   }
 }
 
-// Driver B's markers hidden for 1.5 s from the start of its lift after P3 (the needle just
-// drawn out of the fabric): B finishes the lift through its correction and shows the needle
-// once seen again, and the cycle completes; the stitch is sewn as in the fault-free run.
-TEST(RunFaults, BsAdaptorLostInTheLiftAfterP3IsNotAFailure) {
+// Driver B's markers (20-24) hidden for `hidden` s from the first frame of `phase` in the
+// first stitch of the fault-free full-mode run: the one-stitch fault run completes its
+// cycle without a failure.
+AttemptRecord expectBsCycleCompletes(const std::string& name, const std::string& phase, double hidden) {
   const Baseline& base = sewBaseline();
   const auto& clean = base.journal.stitches.at(0).attempts.at(0);
-  ASSERT_EQ(clean.failure, ExecFailure::None);
-  const double lift = base.firstSeen("needle in B after P3", 'B');
-  ASSERT_LT(lift, clean.t_end);  // in the first stitch
-  const FaultRun f =
-      runWithFaults("lift_after_p3_occlusion",
-                    "occlusions: [{markers: [20, 21, 22, 23, 24], window: " + window(lift, lift + 1.5) + "}]", "", 1);
+  EXPECT_EQ(clean.failure, ExecFailure::None);
+  const double from = base.firstSeen(phase, 'B');
+  EXPECT_LT(from, clean.t_end);  // in the first stitch
+  const FaultRun f = runWithFaults(
+      name, "occlusions: [{markers: [20, 21, 22, 23, 24], window: " + window(from, from + hidden) + "}]", "", 1);
   expectCompleted(f);
   const Journal j = readJournal(f.journal);
-  ASSERT_EQ(j.stitches.size(), 1u);
-  ASSERT_EQ(j.stitches[0].attempts.size(), 1u);
+  if (j.stitches.size() != 1 || j.stitches[0].attempts.size() != 1) {
+    ADD_FAILURE() << "expected one stitch of one attempt journaled";
+    return {};
+  }
   const AttemptRecord& a = j.stitches[0].attempts[0];
   EXPECT_EQ(a.failure, ExecFailure::None) << a.message;
   EXPECT_TRUE(a.completed);
-  EXPECT_GT(a.t_end, lift + 1.5);
-  EXPECT_EQ(gripsFound(a, 'B', 3), 1);
+  EXPECT_GT(a.t_end, from + hidden);
+  return a;
 }
 
-// Driver B's markers hidden for 1.2 s from the start of its straight-line transit back from
-// where it showed the needle to above P3's end: the line goes on through B's correction,
-// the settle above sees B again, and the cycle completes.
+// From the start of B's lift after P3 (the needle just drawn out of the fabric), 1.5 s: B
+// finishes the lift through its correction and shows the needle once seen again.
+TEST(RunFaults, BsAdaptorLostInTheLiftAfterP3IsNotAFailure) {
+  EXPECT_EQ(gripsFound(expectBsCycleCompletes("lift_after_p3_occlusion", "needle in B after P3", 1.5), 'B', 3), 1);
+}
+
+// From the start of B's straight-line transit back from where it showed the needle to above
+// P3's end, 1.2 s: the line goes on through B's correction and the settle above sees B again.
 TEST(RunFaults, BsAdaptorLostOnItsWayBackAfterP3IsNotAFailure) {
-  const Baseline& base = sewBaseline();
-  const auto& clean = base.journal.stitches.at(0).attempts.at(0);
-  ASSERT_EQ(clean.failure, ExecFailure::None);
-  const double back = base.firstSeen("B back to P3's end", 'B');
-  ASSERT_LT(back, clean.t_end);
-  const FaultRun f =
-      runWithFaults("back_after_p3_occlusion",
-                    "occlusions: [{markers: [20, 21, 22, 23, 24], window: " + window(back, back + 1.2) + "}]", "", 1);
-  expectCompleted(f);
-  const Journal j = readJournal(f.journal);
-  ASSERT_EQ(j.stitches.size(), 1u);
-  ASSERT_EQ(j.stitches[0].attempts.size(), 1u);
-  const AttemptRecord& a = j.stitches[0].attempts[0];
-  EXPECT_EQ(a.failure, ExecFailure::None) << a.message;
-  EXPECT_TRUE(a.completed);
-  EXPECT_GT(a.t_end, back + 1.2);
+  expectBsCycleCompletes("back_after_p3_occlusion", "B back to P3's end", 1.2);
 }
 
 // Driver A's markers hidden from the second view's arrival for 1.2 s: the settle there loses
