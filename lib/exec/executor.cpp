@@ -946,9 +946,9 @@ struct Executor::Impl {
       approach(kA, T_c_dA_release, away, false);
     }
     // The needle is in the fabric: B's grip cannot be shown to the camera before P3.
-    // B closed on the needle where P1 left it and holds it as it lay (the seated grip put
-    // P3's closest pass under the wire 0.03-0.05 mm higher than P1's on average, design A
-    // and C on seed 7; as it lies, -0.005 and +0.013 mm).
+    // B closed on the needle where P1 left it and holds it as it lay (with the seated grip
+    // P3's closest pass came 0.03-0.05 mm nearer the wire than P1's on average, designs A
+    // and C on seed 7; as it lies, 0.025 mm farther and 0.005 mm nearer).
     const geom::Pose T_dB_n = grip_B;
     phase = "P3";
     follow(kB, P[2], [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dB_n.inverse()); }, &T_dB_n);
