@@ -7,7 +7,6 @@
 
 #include <random>
 
-#include "robot/ik.hpp"
 #include "sim/sim_cell.hpp"
 #include "sim/sim_fixtures.hpp"
 #include "support/geom_checks.hpp"
@@ -76,8 +75,7 @@ TEST(NeedleGrip, AGivenGripAngleDescribesTheSamePose) {
 // not seated; once A lets go it seats (no slip in this cell) as closedGrip without.
 TEST(NeedleGrip, AClosingGripIsTheCellsAsItLiesThenSeated) {
   cell::CellConfig cell = cell::readCellConfig(sim::test::defaultCellFile());
-  cell.arms[0].T_w_base.translation().y() = -0.62;  // B reaches A's needle at home
-  cell.arms[1].T_w_base.translation().y() = 0.62;
+  sim::test::placeForHandover(cell);
   const design::DesignTruth truth = sim::test::analyticTruth();
   const geom::Pose T_w_n = sim::makeSimCell(cell, sim::SimNoise::none(), truth, 4).world->T_w_n();
   vision::NeedleModel atB;
@@ -86,11 +84,7 @@ TEST(NeedleGrip, AClosingGripIsTheCellsAsItLiesThenSeated) {
   off.translation() = Eigen::Vector3d(0, 0.15e-3, 0.1e-3);
   off.linear() = Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const geom::Pose T_w_dB = T_w_n * (off * atB.T_d_n_nominal()).inverse();
-  robot::IkOptions ik_options;
-  ik_options.max_starts = 32;
-  const robot::IkResult ik =
-      robot::solveIk(cell.arms[1].model, cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse(),
-                     cell.arms[1].q_home, ik_options);
+  const robot::IkResult ik = sim::test::driverBJointsAt(cell, T_w_dB);
   ASSERT_TRUE(ik.ok()) << ik.message;
   sim::SimOptions o;
   o.q_initial[1] = ik.q;

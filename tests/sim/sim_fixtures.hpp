@@ -8,6 +8,7 @@
 #include "cell/io.hpp"
 #include "design/mandrel.hpp"
 #include "geom/pose.hpp"
+#include "robot/ik.hpp"
 #include "vision/needle_model.hpp"
 
 namespace stentsew::sim::test {
@@ -85,6 +86,22 @@ inline geom::Pose T_s_n_sweep(double a0, double b, double h, double psi, double 
   const Eigen::Matrix3d Rz =
       Eigen::AngleAxisd(psi - arc, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return geom::makePose(R0 * Rz, Eigen::Vector3d(a0, b, h));
+}
+
+// Driver B within reach of the needle A holds at home: the sewing arms' bases 0.62 m either
+// side of the centre.
+inline void placeForHandover(cell::CellConfig& cell) {
+  cell.arms[0].T_w_base.translation().y() = -0.62;
+  cell.arms[1].T_w_base.translation().y() = 0.62;
+}
+
+// B's joints putting its jaw frame d at T_w_d (IK from its home, 32 starts).
+inline robot::IkResult driverBJointsAt(const cell::CellConfig& cell, const geom::Pose& T_w_d) {
+  robot::IkOptions options;
+  options.max_starts = 32;
+  return robot::solveIk(cell.arms[1].model,
+                        cell.arms[1].T_w_base.inverse() * T_w_d * cell.needle_drivers[1].T_ee_d.inverse(),
+                        cell.arms[1].q_home, options);
 }
 
 }  // namespace stentsew::sim::test

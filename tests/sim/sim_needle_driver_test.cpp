@@ -34,17 +34,13 @@ class NeedleTest : public ::testing::Test {
     return atB;
   }
   geom::Pose handoverNeedlePose() {
-    cell.arms[0].T_w_base.translation().y() = -0.62;
-    cell.arms[1].T_w_base.translation().y() = 0.62;
+    test::placeForHandover(cell);
     SimCell probe = makeSimCell(cell, SimNoise::none(), truth, 4);
     return probe.world->T_w_n();
   }
   SimOptions handoverOptions() {
-    const geom::Pose T_w_dB = handoverNeedlePose() * gripAtB().T_d_n_nominal().inverse();
-    const geom::Pose target = cell.arms[1].T_w_base.inverse() * T_w_dB * cell.needle_drivers[1].T_ee_d.inverse();
-    robot::IkOptions ik_options;
-    ik_options.max_starts = 32;
-    const robot::IkResult ik = robot::solveIk(cell.arms[1].model, target, cell.arms[1].q_home, ik_options);
+    const robot::IkResult ik =
+        test::driverBJointsAt(cell, handoverNeedlePose() * gripAtB().T_d_n_nominal().inverse());
     EXPECT_TRUE(ik.ok()) << ik.message;
     SimOptions o;
     o.q_initial[1] = ik.q;
