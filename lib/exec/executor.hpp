@@ -100,9 +100,14 @@ struct ExecOptions {
   // Per-frame garbage poses (an adaptor with a grazing face: the jaws seen 2-5 mm, 0.5-1 deg
   // off, for seconds where the arm holds still) are left out of the correction: the gate is
   // at the tool (good frames scatter by ~0.5 mm in depth and 0.15 deg there). A registration
-  // does not change during a run: only 600 rejections in a row (30 s) reopen it (after 5 s
-  // it reopened on a held biased view, and E then rejected P1's good frames).
-  CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 600};
+  // does not change during a run, so the gate never reopens on rejections alone (after 5 s
+  // of them it reopened on a held biased view, and E then rejected P1's good frames; after
+  // 30 s, on C's view held through a pull, and the next slot was measured 0.9 deg off). A
+  // held garbage view that came first (B's first second of a run, design D, seed 107: 1.9 mm,
+  // 1 deg off, B then 2 mm off its target through P2 and P3) gives way to the rejected
+  // views once 2 s of them agree over more of the arm's motion than E's views, and over
+  // 20 mm or 5 deg at least.
+  CorrectionGate correction_gate{10, 0.0012, 0.4 * M_PI / 180, 0, 40, 0.02, 5 * M_PI / 180, 10};
   // The drivers A and B are commanded with E this far towards the rigid error fitted to the
   // whole run (HandEyeCorrection::rigidE): E follows the view of the last ~5 s, the fit
   // averages all the views. C: E alone (its slot has SlotEstimateOptions::position_from_encoders).

@@ -20,7 +20,20 @@
 // than gate.position / gate.rotation from where E predicts it (a pose from a partly hidden
 // or grazing adaptor) is left out; after gate.max_rejections consecutive rejections the gate
 // opens (the error really changed, e.g. the arm was re-registered) and E restarts from the
-// next sample. The gate judges with E itself.
+// next sample (max_rejections 0: never). The gate judges with E itself.
+//
+// A held garbage view (an adaptor with a grazing face, for as long as the arm holds still)
+// can also come first: E is then made of it and rejects the good views that follow. What
+// tells the two apart is motion: a rigid base error predicts every pose the arm takes,
+// while a garbage view belongs to one view. So the rejected views in a row are fitted as
+// a challenger of their own (its first view, then its running mean, with the same gate;
+// a view outside it is passed over, gate.challenger_misses in a row restart it); once it
+// holds gate.switch_samples views over more of the arm's motion than E's own views (the
+// span: the largest distance from the first view's pose in units of gate.switch_motion
+// or gate.switch_turn, by the nominal kinematics; at least 1), it replaces E and the
+// run's fit. A garbage view can also last while the arm moves (A's adaptor seen 2-4 mm
+// off for 11 s of a grasp, design B, seed 7), but not over more motion than a run's
+// cycles give E. gate.switch_samples 0: no challenger.
 //
 // The rotation of a rigid base error does not change from pose to pose (an arm's
 // repeatability displaces its flange, it does not turn it), whereas what the camera sees of
@@ -44,7 +57,11 @@ struct CorrectionGate {
   int min_samples = 0;          // 0: no gate
   double position = 0.002;      // m, at the body
   double rotation = 0.0175;     // rad
-  int max_rejections = 20;
+  int max_rejections = 20;      // 0: never reopens
+  int switch_samples = 0;       // 0: no challenger
+  double switch_motion = 0.02;  // m, of the body's origin (nominal kinematics)
+  double switch_turn = 0.087;   // rad
+  int challenger_misses = 10;
 };
 
 class HandEyeCorrection {
@@ -61,16 +78,17 @@ class HandEyeCorrection {
   bool addObservation(const geom::Pose& T_c_b_seen, const geom::Pose& T_r_ee, const geom::Pose& T_ee_b,
                       const geom::Pose& T_b_x = geom::Pose::Identity());
   void reset() {
-    E_ = geom::Pose::Identity();
-    R_mean_ = Eigen::Quaterniond::Identity();
-    p_seen_mean_ = p_model_mean_ = Eigen::Vector3d::Zero();
-    samples_ = 0;
+    fit_ = {};
+    challenger_ = {};
     rejected_ = 0;
+    switches_ = 0;
   }
   int rejectedInARow() const { return rejected_; }
+  // How often a challenger took over (the views E had been made of were a held garbage view).
+  int switches() const { return switches_; }
 
-  int samples() const { return samples_; }
-  const geom::Pose& E() const { return E_; }
+  int samples() const { return fit_.samples; }
+  const geom::Pose& E() const { return fit_.E; }
   // The rigid error fitted to every accepted sample: the mean rotation and the translation
   // of predictPosition (identity before the first sample).
   geom::Pose rigidE() const;
@@ -84,7 +102,7 @@ class HandEyeCorrection {
   geom::Pose predictRigid(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
   double rigidWeight() const { return rigid_weight_; }
   // The mean rotation of E over every accepted sample (identity before the first).
-  const Eigen::Quaterniond& meanRotation() const { return R_mean_; }
+  const Eigen::Quaterniond& meanRotation() const { return fit_.R_mean; }
   // x's orientation in c for a flange pose, with the mean rotation: R_c_x.
   Eigen::Matrix3d predictRotation(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
   // x's origin in c for a flange pose, with the mean rotation and the translation fitted to
@@ -92,16 +110,35 @@ class HandEyeCorrection {
   Eigen::Vector3d predictPosition(const geom::Pose& T_r_ee, const geom::Pose& T_ee_x) const;
 
  private:
+  // E and the run's fit over a set of samples.
+  struct Fit {
+    geom::Pose E = geom::Pose::Identity();
+    Eigen::Quaterniond R_mean = Eigen::Quaterniond::Identity();
+    // Means of the samples' body origins, as seen and by the model (T_c_r T_r_ee T_ee_b).
+    Eigen::Vector3d p_seen_mean = Eigen::Vector3d::Zero(), p_model_mean = Eigen::Vector3d::Zero();
+    int samples = 0;
+    geom::Pose T_c_b_model_first = geom::Pose::Identity();
+    double span = 0;  // the largest motion from the first sample, in the gate's switch units
+    void add(const geom::Pose& T_c_b_seen, const geom::Pose& T_c_b_model, double min_gain,
+             const CorrectionGate& gate);
+    bool admits(const geom::Pose& T_c_b_seen, const geom::Pose& T_c_b_model, const geom::Pose& T_b_x,
+                const CorrectionGate& gate) const;
+  };
+  // The rejected views in a row, fitted on their own.
+  struct Challenger {
+    Fit fit;
+    int misses = 0;
+  };
+  bool challenge(const geom::Pose& T_c_b_seen, const geom::Pose& T_c_b_model, const geom::Pose& T_b_x);
+
   geom::Pose T_c_r_ = geom::Pose::Identity();
-  geom::Pose E_ = geom::Pose::Identity();
-  Eigen::Quaterniond R_mean_ = Eigen::Quaterniond::Identity();
-  // Means of the accepted samples' body origins, as seen and by the model (T_c_r T_r_ee T_ee_b).
-  Eigen::Vector3d p_seen_mean_ = Eigen::Vector3d::Zero(), p_model_mean_ = Eigen::Vector3d::Zero();
+  Fit fit_;
+  Challenger challenger_;
   double min_gain_ = 0.2;
   CorrectionGate gate_;
   double rigid_weight_ = 0;
-  int samples_ = 0;
   int rejected_ = 0;
+  int switches_ = 0;
 };
 
 }  // namespace stentsew::exec

@@ -227,6 +227,84 @@ TEST(HandEyeCorrection, GateLeavesOutOutliersAndFollowsALastingChange) {
   EXPECT_LT(geom::poseError(c.predict(T_r_ee, T_ee_b), T_c_r * T_err2 * T_r_ee * T_ee_b).translation, 1e-9);
 }
 
+// A held garbage view can come first (the run's first second): E is made of it and rejects
+// the good views after it. Those agree among themselves, and once they do over more of the
+// arm's motion than E's views they take over. A garbage view never does once E's views span
+// the arm's motion: not one that lasts while the arm moves, not one held while it keeps still
+// (however long), not garbage that does not agree with itself.
+TEST(HandEyeCorrection, AGarbageViewThatCameFirstGivesWayToViewsThatAgreeOverMotion) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0, 1);
+  CorrectionGate gate{10, 0.0012, 0.4 * M_PI / 180, 0, 40, 0.02, 5 * M_PI / 180, 10};
+  const geom::Pose T_b_x(Eigen::Translation3d(0, 0, 0.1));  // the tool, 0.1 m beyond the adaptor
+  for (int trial = 0; trial < 10; ++trial) {
+    const geom::Pose T_c_r = randomPose(rng, 0.5, 1.0), T_err = randomPose(rng, 0.002, 0.017);
+    const geom::Pose T_ee_b = randomPose(rng, 0.05, 1.0);
+    // Garbage: the adaptor seen turned by 1 deg (about a random axis) and the tool 1.9 mm off.
+    const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const Eigen::Matrix3d R_g = Eigen::AngleAxisd(M_PI / 180, axis).toRotationMatrix();
+    const Eigen::Vector3d x = T_b_x.translation();
+    const geom::Pose G =
+        geom::makePose(R_g, 0.0019 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() - (R_g * x - x));
+    // Good views scatter by 0.1 mm and 0.02 deg per axis about the adaptor.
+    auto seen = [&](const geom::Pose& T_r_ee) { return T_c_r * T_err * T_r_ee * T_ee_b * randomPose(rng, 1e-4, 3.5e-4); };
+    auto garbage = [&](const geom::Pose& T_r_ee) { return seen(T_r_ee) * G; };
+    auto toolError = [&](const HandEyeCorrection& c, const geom::Pose& T_r_ee) {
+      return geom::poseError(c.predict(T_r_ee, T_ee_b * T_b_x), T_c_r * T_err * T_r_ee * T_ee_b * T_b_x);
+    };
+    HandEyeCorrection c(T_c_r, 0.05, gate, 0.5);
+    const geom::Pose q0 = randomPose(rng, 0.3, 0.5);
+    for (int k = 0; k < 20; ++k) EXPECT_TRUE(c.addObservation(garbage(q0), q0, T_ee_b, T_b_x));
+    EXPECT_GT(toolError(c, q0).translation, 0.0017);
+    // The good views at the same pose are rejected, for as long as the arm keeps still.
+    for (int k = 0; k < 300; ++k) EXPECT_FALSE(c.addObservation(seen(q0), q0, T_ee_b, T_b_x));
+    EXPECT_EQ(c.switches(), 0);
+    EXPECT_EQ(c.rejectedInARow(), 300);
+    // The arm moves 30 mm: the first good view there completes the challenger's 40 over motion.
+    geom::Pose q1 = q0;
+    q1.translation() += 0.03 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    EXPECT_TRUE(c.addObservation(seen(q1), q1, T_ee_b, T_b_x));
+    EXPECT_EQ(c.switches(), 1);
+    EXPECT_EQ(c.rejectedInARow(), 0);
+    EXPECT_LT(toolError(c, q1).translation, 0.0003);
+    for (int k = 0; k < 20; ++k) EXPECT_TRUE(c.addObservation(seen(q1), q1, T_ee_b, T_b_x));
+    EXPECT_LT(toolError(c, q1).translation, 0.0003);
+    EXPECT_LT(toolError(c, q0).translation, 0.0003);
+
+    // Good views over the arm's motion (0.1 m): E's views now span more than any garbage.
+    for (int k = 0; k < 100; ++k) {
+      geom::Pose q = q1;
+      q.translation() += 0.001 * k * Eigen::Vector3d::UnitX();
+      EXPECT_TRUE(c.addObservation(seen(q), q, T_ee_b, T_b_x));
+    }
+    // A garbage view that lasts while the arm moves 40 mm and turns 10 deg: rejected, E stays.
+    const geom::Pose E = c.E();
+    for (int k = 0; k < 200; ++k) {
+      geom::Pose q = q1;
+      q.translation() += 0.0002 * k * Eigen::Vector3d::UnitY();
+      q.linear() = q1.linear() * Eigen::AngleAxisd(0.05 * M_PI / 180 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      EXPECT_FALSE(c.addObservation(garbage(q), q, T_ee_b, T_b_x));
+    }
+    EXPECT_EQ(c.switches(), 1);
+    EXPECT_LT(geom::poseError(c.E(), E).translation, 1e-15);
+    // A garbage view held while the arm keeps still: rejected throughout, E stays.
+    for (int k = 0; k < 2000; ++k) EXPECT_FALSE(c.addObservation(garbage(q1), q1, T_ee_b, T_b_x));
+    EXPECT_EQ(c.switches(), 1);
+    EXPECT_LT(geom::poseError(c.E(), E).translation, 1e-15);
+    // Garbage that changes with the view while the arm moves (a different error every 5
+    // frames, over 0.1 m of motion): it never agrees, and E stays.
+    for (int k = 0; k < 400; ++k) {
+      const geom::Pose q = randomPose(rng, 0.3, 0.5);
+      const geom::Pose Gk = geom::makePose(Eigen::AngleAxisd(M_PI / 180, axis).toRotationMatrix() *
+                                               Eigen::AngleAxisd((k / 5) * 0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                                           0.0019 * Eigen::Vector3d(std::cos(k / 5), std::sin(k / 5), 0));
+      c.addObservation(seen(q) * Gk, q, T_ee_b, T_b_x);
+    }
+    EXPECT_EQ(c.switches(), 1);
+    EXPECT_LT(geom::poseError(c.E(), E).translation, 1e-15);
+  }
+}
+
 // The gate judges a view where the error matters: a frame x rigid on the body (the tool,
 // 0.1 m beyond the adaptor). A 0.5 deg turn of the seen adaptor moves it by 0.5 mm but x by
 // ~1 mm: within a 0.8 mm gate at the body, outside it at x.
