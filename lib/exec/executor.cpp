@@ -54,6 +54,10 @@ struct AttemptFailed {
 struct Unrecoverable {
   std::string message;
 };
+// A's way back to its home after a sewn cycle failed: the stitch is done, the run stops.
+struct HomeFailed {
+  AttemptFailed cause;
+};
 
 Body bodyOf(int arm) { return arm == kC ? Body::Mandrel : arm == kA ? Body::DriverA : Body::DriverB; }
 char nameOf(int arm) { return "ABC"[arm]; }
@@ -928,6 +932,7 @@ struct Executor::Impl {
       follow(kA, back, [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
       transit(kB, cell.arms[kB].q_home);
       rec->completed = true;
+      homeA();
       return;
     }
 
@@ -986,6 +991,18 @@ struct Executor::Impl {
     phase = "tension";
     tension(T_c_si, T_c_n0 * P[4].T_frame_tool.back() * T_dA_n5.inverse());
     rec->completed = true;
+    homeA();
+  }
+
+  // A completed attempt ends where the next starts: A at its home with the needle (in the
+  // attempt's time, so that what this move does is the attempt's).
+  void homeA() {
+    phase = "A back to its home";
+    try {
+      transit(kA, cell.arms[kA].q_home);
+    } catch (const AttemptFailed& f) {
+      throw HomeFailed{f};
+    }
   }
 
   // The pull goes open loop through A's correction (its target in c fixed by the slot's
@@ -1101,6 +1118,7 @@ struct Executor::Impl {
       out.stitch = st.index;
       out.slot = st.slot;
       bool done = false, stop = false, abort = false;
+      std::optional<AttemptFailed> home_failed;
       for (int a = 0; a <= prog.recovery.retries && !done && !stop && !abort; ++a) {
         AttemptRecord r;
         r.stitch = st.index;
@@ -1115,9 +1133,10 @@ struct Executor::Impl {
           r.failure = f.failure;
           r.message = phase + ": " + f.message;
           if (f.failure == ExecFailure::Interrupted) stop = true;
+        } catch (const HomeFailed& h) {
+          done = true;
+          home_failed = h.cause;
         }
-        r.t_end = now();
-        if (callbacks.scorer) r.score = callbacks.scorer->score(st, r.t_begin, r.t_end);
         if (!done && !stop) {
           try {
             restore();
@@ -1131,6 +1150,10 @@ struct Executor::Impl {
                                           st.slot, f.message);
           }
         }
+        // The attempt's time is what it moved, its restore (or A's way home) included: the
+        // attempts of a run abut, and whatever the cell did is some attempt's.
+        r.t_end = now();
+        if (callbacks.scorer) r.score = callbacks.scorer->score(st, r.t_begin, r.t_end);
         rec = nullptr;
         if (stop) {
           stopArms();
@@ -1160,16 +1183,10 @@ struct Executor::Impl {
         summary.status = RunSummary::Status::Aborted;
         return summary;
       }
-      // Next stitch: A back to its home with the needle (P5 ended at the cycle's start).
-      try {
-        AttemptRecord dummy;
-        rec = &dummy;
-        transit(kA, cell.arms[kA].q_home);
-        rec = nullptr;
-      } catch (const AttemptFailed& f) {
-        rec = nullptr;
-        summary.status = f.failure == ExecFailure::Interrupted ? RunSummary::Status::Interrupted : RunSummary::Status::Aborted;
-        summary.message = f.message;
+      if (home_failed) {
+        summary.status = home_failed->failure == ExecFailure::Interrupted ? RunSummary::Status::Interrupted
+                                                                           : RunSummary::Status::Aborted;
+        summary.message = home_failed->message;
         stopArms();
         return summary;
       }

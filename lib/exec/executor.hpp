@@ -23,6 +23,8 @@
 //  5. Tension: A pulls along the thread direction until the force sensor reads the
 //     threshold (at most max_travel; above force_limit is a failure), open loop through its
 //     correction with the camera paused (pause_vision_in_tension).
+//  6. A back to its home with the needle (a joint-space transit), where the next attempt
+//     starts; a failure there ends the run, the stitch being sewn.
 // Every servoed motion runs at the control period: the reference sampled at the elapsed
 // (R-scaled) time, mapped through the frames as measured, converted to the flange by the
 // arm's hand-eye correction (hand_eye_correction.hpp, updated at every camera frame from
@@ -155,8 +157,8 @@ struct ExecOptions {
 };
 
 // Ground truth for the report, supplied by the cell's owner (e.g. the simulator); the
-// executor calls it after every attempt with the attempt's time window and never looks at
-// what it returns.
+// executor calls it after every attempt with the attempt's time window (from its start to
+// the end of its restore, or of A's way home) and never looks at what it returns.
 class AttemptScorer {
  public:
   virtual ~AttemptScorer() = default;

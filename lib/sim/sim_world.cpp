@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "geom/so3.hpp"
@@ -21,6 +22,7 @@ const char* toString(SimEvent::Kind kind) {
     case SimEvent::Exit: return "exit";
     case SimEvent::Through: return "through";
     case SimEvent::Tight: return "tight";
+    case SimEvent::NeedleInWall: return "needle in the mandrel's wall";
   }
   return "unknown";
 }
@@ -76,6 +78,7 @@ SimWorld::SimWorld(const cell::CellConfig& cell, const SimNoise& noise,
       rng_sensor_(streamSeed(seed, kSensor)),
       rng_camera_(streamSeed(seed, kCamera)),
       fabric_(truth),
+      wall_probe_(options.needle.arcPoints(25)),
       tracker_(fabric_, options.needle),
       thread_(options.thread) {
   if (!(options_.step > 0)) throw std::invalid_argument("SimWorld: step must be > 0");
@@ -156,6 +159,19 @@ void SimWorld::step() {
     ev.slot = r.slot;
     events_.push_back(ev);
   }
+  // The needle against the mandrel's wall (an episode's first step is the event).
+  bool in_wall = false;
+  for (const Eigen::Vector3d& p : wall_probe_) in_wall = in_wall || fabric_.inWall(T_m_w * (T_w_n_ * p));
+  if (in_wall && !needle_in_wall_) {
+    SimEvent ev;
+    ev.t = time();
+    ev.kind = SimEvent::NeedleInWall;
+    ev.driver = holds(0) ? 0 : holds(1) ? 1 : -1;
+    const Eigen::Vector3d tip_m = T_m_w * (T_w_n_ * options_.needle.tip());
+    ev.slot = fabric_.slots().empty() ? -1 : fabric_.slots()[fabric_.nearestSlot(tip_m)].id;
+    events_.push_back(ev);
+  }
+  needle_in_wall_ = in_wall;
   settleIfFree();
   for (const auto& o : observers_) o(*this);
 }
@@ -339,7 +355,25 @@ StitchScore SimWorld::scoreAttempt(double t_begin, double t_end) const {
     if (e.t >= t_begin && e.t <= t_end &&
         (e.kind == SimEvent::HandoverMissedDropped || e.kind == SimEvent::HandoverMissedInFabric))
       missed = true;
-  return scoreStitch(scoredRecord(in_attempt), static_cast<int>(in_attempt.size()), missed);
+  // A stitch pierced in a slot is the attempt's, before a poke elsewhere in the window (the
+  // needle swung into the graft on the way back); that poke fails the attempt by its event.
+  std::vector<const StitchRecord*> in_slot;
+  for (const StitchRecord* r : in_attempt)
+    if (r->entry_in_slot) in_slot.push_back(r);
+  StitchScore s = scoreStitch(scoredRecord(in_slot.empty() ? in_attempt : in_slot),
+                              static_cast<int>(in_attempt.size()), missed);
+  if (missed) return s;
+  for (const auto& e : events_)
+    if (e.t >= t_begin && e.t <= t_end && e.kind == SimEvent::NeedleInWall) {
+      s.success = false;
+      s.cause = FailureCause::NeedleHandling;
+      char detail[128];
+      std::snprintf(detail, sizeof detail, "the needle went into the mandrel's wall outside the slots (t = %.2f s, near slot %d)",
+                    e.t, e.slot);
+      s.detail = detail;
+      break;
+    }
+  return s;
 }
 
 }  // namespace stentsew::sim

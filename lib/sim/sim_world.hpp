@@ -30,7 +30,11 @@
 //  3. the stitch tracker (stitch_model.hpp) follows the needle through the fabric; at each
 //     entry the fabric's slack is drawn (N(0, fabric_slack)), at each pass-through whether
 //     the thread entangles (probability entanglement_rate, its own random stream);
-//  4. the thread (thread_model.hpp) follows the swage; its tension loads the mandrel.
+//  4. the thread (thread_model.hpp) follows the swage; its tension loads the mandrel;
+//  5. the needle against the mandrel: the first step at which any of its arc samples lies
+//     in the mandrel's wall outside every slot's hole (FabricModel::inWall; the needle
+//     driven through the graft into the mandrel, whatever the motion) is event NeedleInWall,
+//     and an attempt in which one happened fails (needle handling).
 // Deterministic: the same cell, noise, truth, options, seed and command sequence give
 // bitwise the same trajectories.
 #include <array>
@@ -97,7 +101,7 @@ struct SimFaults {
 
 struct SimEvent {
   enum Kind { Capture, Settle, ClosedEmpty, Release, HandoverMissedDropped, HandoverMissedInFabric,
-              Entry, Exit, Through, Tight };
+              Entry, Exit, Through, Tight, NeedleInWall };
   double t = 0;
   Kind kind = Capture;
   int driver = -1;  // 0 = A, 1 = B (needle events)
@@ -201,6 +205,8 @@ class SimWorld {
   geom::Pose T_m_n_pinned_ = geom::Pose::Identity();
   geom::Pose T_w_n_ = geom::Pose::Identity();
   FabricModel fabric_;
+  std::vector<Eigen::Vector3d> wall_probe_;  // the needle's arc samples (n), checked against the wall
+  bool needle_in_wall_ = false;
   StitchTracker tracker_;
   ThreadModel thread_;
   SimFaults faults_;

@@ -16,7 +16,9 @@
 //    the wire.
 // Scoring (the paper's Section IV failure causes, first that applies):
 //  1. needle handling: a handover missed (the needle released by its only holder), the
-//     needle driven into the mandrel (misses_slot), or the needle left in the fabric;
+//     needle driven into the mandrel (misses_slot; at any time of the attempt, its moves
+//     between the stitches included: SimWorld's NeedleInWall), or the needle left in the
+//     fabric;
 //  2. stitch-stent missing: no puncture, or entry and exit on the same side of the wire;
 //  3. needle-stent touching: the needle came within touching distance of the wire;
 //  4. needle-thread entangling: the thread entangled in the stitch.

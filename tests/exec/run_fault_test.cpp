@@ -283,7 +283,24 @@ TEST(RunFaults, AnArmThatMissesAnAnswerIsRetried) {
   ASSERT_GE(at.size(), k + 2u) << "not retried";
   EXPECT_EQ(at[k].failure, ExecFailure::DriverFault);
   for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_NE(at[n].failure, ExecFailure::DriverFault) << at[n].message;
+  // The failed attempt's time runs to the end of its restore, where the retry starts.
+  EXPECT_NEAR(at[k + 1].t_begin, at[k].t_end, 0.05);
   expectResumes(f);
+}
+
+// The attempts of a run abut: each one's time (what the scorer judges) runs from its
+// delivery to A back at its home, where the next starts, so nothing the cell does between
+// two stitches (A's way home swinging the needle, say) escapes the report.
+TEST(RunFaults, AttemptsCoverTheWholeRun) {
+  const Baseline& base = replayBaseline();
+  const auto& s = base.journal.stitches;
+  ASSERT_EQ(s.size(), 2u);
+  ASSERT_FALSE(s[0].attempts.empty());
+  ASSERT_FALSE(s[1].attempts.empty());
+  EXPECT_LT(s[0].attempts.front().t_begin, 0.05);
+  for (std::size_t a = 1; a < s[0].attempts.size(); ++a)
+    EXPECT_NEAR(s[0].attempts[a].t_begin, s[0].attempts[a - 1].t_end, 0.05);
+  EXPECT_NEAR(s[1].attempts.front().t_begin, s[0].attempts.back().t_end, 0.05);
 }
 
 // Arm C refuses its first command (the first stitch's delivery): the attempt fails, the
@@ -341,7 +358,8 @@ TEST(RunFaults, AForceSpikeDuringTheTensionStopsThePullAndIsRetried) {
   EXPECT_EQ(at[k].failure, ExecFailure::TensionOutOfRange);
   EXPECT_GT(at[k].tension_force, limit);
   EXPECT_GE(at[k].t_end, p5.until);
-  EXPECT_LE(at[k].t_end, p5.until + 1.5 + 0.1);  // stopped within the spike
+  // Stopped within the spike: the pull (0.01 m/s) went less far than the spike lasted.
+  EXPECT_LT(at[k].tension_travel, 0.01 * (1.5 + 0.1));
   for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_LE(at[n].tension_force, limit) << "attempt " << n;
   expectResumes(f);
 }
@@ -363,6 +381,8 @@ TEST(RunFaults, AForceSensorThatStopsAnsweringStopsThePullAndIsRetried) {
   EXPECT_EQ(at[k].failure, ExecFailure::DriverFault);
   EXPECT_GE(at[k].t_end, p5.until);
   for (std::size_t n = k + 1; n < at.size(); ++n) EXPECT_NE(at[n].failure, ExecFailure::DriverFault) << at[n].message;
+  // The failed attempt's time runs to the end of its restore, where the retry starts.
+  EXPECT_NEAR(at[k + 1].t_begin, at[k].t_end, 0.05);
   expectResumes(f);
 }
 

@@ -254,6 +254,48 @@ TEST_F(SimWorldTest, EntanglementRateAndSlackSpreadMatchTheModel) {
   EXPECT_NEAR(e2, 90, 28);  // Binomial(300, 0.3): sd 7.9
 }
 
+// The needle swung into the mandrel away from the slots (a transit's arc through the
+// graft) is an event at its first step, and fails the attempt whose time it falls in; a
+// stitch sewn in the slot before it stays the attempt's scored stitch.
+TEST_F(SimWorldTest, TheNeedleInTheMandrelsWallFailsItsAttempt) {
+  SimWorld w(cell, SimNoise::none(), truth, 35);
+  const vision::NeedleModel& needle = w.options().needle;
+  const double h = std::sqrt(needle.radius * needle.radius - 0.002 * 0.002);
+  const geom::Pose& T_m_s = w.fabric().slots()[0].T_m_s;
+  const double t0 = w.time();
+  sweepStitch(w, T_m_s, 0.0, h);  // through slot 0's hole: no contact
+  const double t1 = w.time();
+  int events = 0;
+  for (const SimEvent& e : w.events()) events += e.kind == SimEvent::NeedleInWall;
+  EXPECT_EQ(events, 0);
+  const StitchScore sewn = w.scoreAttempt(t0, t1);
+  ASSERT_TRUE(sewn.success) << sewn.detail;
+  // The same sweep 3 mm to the side of the hole (its half-width is 1 mm): the arc below the
+  // fabric is in the wall.
+  bool reaches_wall = false;
+  for (double psi = -M_PI / 2; psi < 1.6 * M_PI; psi += 0.03)
+    for (const Eigen::Vector3d& p : needle.arcPoints(25))
+      reaches_wall = reaches_wall || w.fabric().inWall(T_m_s * test::T_s_n_sweep(0.0, 0.003, h, psi, needle.arc) * p);
+  ASSERT_TRUE(reaches_wall);
+  for (double psi = -M_PI / 2; psi < 1.6 * M_PI; psi += 0.03) {
+    w.placeNeedleOnMandrel(T_m_s * test::T_s_n_sweep(0.0, 0.003, h, psi, needle.arc));
+    w.step();
+  }
+  const double t2 = w.time();
+  std::vector<double> t_hits;
+  for (const SimEvent& e : w.events())
+    if (e.kind == SimEvent::NeedleInWall) t_hits.push_back(e.t);
+  ASSERT_EQ(t_hits.size(), 1u);  // one episode, one event
+  EXPECT_GT(t_hits[0], t1);
+  const StitchScore both = w.scoreAttempt(t0, t2);
+  EXPECT_FALSE(both.success);
+  EXPECT_EQ(both.cause, FailureCause::NeedleHandling);
+  EXPECT_NE(both.detail.find("wall"), std::string::npos) << both.detail;
+  // The stitch in the slot is still the one scored (its entry, not the poke's).
+  EXPECT_LT((both.stitch.entry_m - sewn.stitch.entry_m).norm(), 1e-12);
+  EXPECT_TRUE(w.scoreAttempt(t0, t1).success);
+}
+
 TEST_F(SimWorldTest, ThreadTensionIsWhatTheForceSensorReads) {
   SimCell sim = makeSimCell(cell, SimNoise::none(), truth, 33);
   SimWorld& w = *sim.world;
