@@ -109,6 +109,8 @@ struct Executor::Impl {
   const RunCallbacks* cb = nullptr;
   AttemptRecord* rec = nullptr;
   vision::NeedleModel needle;  // the needle the program's grips were learned with
+  std::vector<Eigen::Vector3d> needle_probe;  // its arc's samples (n), checked against the mandrel
+  bool mandrel_known = false;                  // a delivery has measured the mandrel (slot.T_c_m())
   std::string phase;           // what the attempt is doing (for failure messages)
   // A's grip as expected from its last grasp (P4 seats the needle anew), carried from
   // stitch to stitch; unset: the program's P1 grip.
@@ -139,6 +141,7 @@ struct Executor::Impl {
     slot = SlotEstimate(T_ee_body[kC], T_ee_tool[kC],
                         {opt.slot_gate_position, opt.slot_gate_rotation, opt.slot_rotation_from_encoders,
                          opt.slot_position_from_encoders});
+    needle_probe = needle.arcPoints(12);
     const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
     MandrelCapsule& mc = mandrel_capsule;
     mc.z_lo = (T_ee_tool[kC].inverse() * T_ee_body[kC]).translation().z() - ad.length / 2;
@@ -321,7 +324,61 @@ struct Executor::Impl {
   }
 
   // Joint-space move (not servoed), then waits until the arm has stopped.
-  void transit(int arm, const Eigen::VectorXd& q) {
+  // Whether the needle held at T_d_n in `arm`'s jaws clears the mandrel (its capsule grown by
+  // transit_clearance, z and radius) with the arm at q, by its correction and the slot's
+  // measured mandrel pose.
+  bool needleClears(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n) const {
+    const geom::Pose T_m_n = slot.T_c_m().inverse() *
+                             corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]) * T_d_n;
+    const MandrelCapsule& mc = mandrel_capsule;
+    const double m = opt.transit_clearance;
+    for (const Eigen::Vector3d& p : needle_probe) {
+      const Eigen::Vector3d x = T_m_n * p;
+      if (x.z() > mc.z_lo - m && x.z() < mc.z_hi + m && std::hypot(x.x(), x.y()) < mc.radius + m) return false;
+    }
+    return true;
+  }
+  // The same along a transit's joint path from q0 to q1 (as transit moves).
+  bool pathClears(int arm, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const geom::Pose& T_d_n) const {
+    const int n = std::max(8, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / (2 / kDeg))));
+    for (int k = 0; k <= n; ++k) {
+      const double s = static_cast<double>(k) / n, h = s * s * (3 - 2 * s);
+      if (!needleClears(arm, q0 + h * (q1 - q0), T_d_n)) return false;
+    }
+    return true;
+  }
+
+  // A joint-space transit. `T_d_n`: the arm holds the needle so; where the straight joint
+  // path would take it into the mandrel (a wrist turning at the end of the driver swings it
+  // through a wide arc), the transit goes by way of the start and the end lifted towards
+  // the camera (transit_detours, the nearest that clears), the turn made up there.
+  void transit(int arm, const Eigen::VectorXd& q, const geom::Pose* T_d_n = nullptr) {
+    if (T_d_n && use_vision && mandrel_known && !pathClears(arm, seed(arm), q, *T_d_n)) {
+      const Eigen::VectorXd q0 = seed(arm);
+      const auto lifted = [&](const Eigen::VectorXd& qa, double lift) -> std::optional<Eigen::VectorXd> {
+        geom::Pose T = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, qa), T_ee_tool[arm]);
+        T.translation().z() -= lift;
+        robot::IkOptions ik;
+        ik.limit_margin = 1.0 / kDeg;
+        ik.weight_previous = 1.0;
+        const robot::IkResult r = robot::solveIk(cell.arms[arm].model, corr[arm].flangeFor(T, T_ee_tool[arm]), qa, ik);
+        if (!r.ok()) return std::nullopt;
+        return r.q;
+      };
+      for (const double lift : opt.transit_detours) {
+        const auto a = lifted(q0, lift), b = lifted(q, lift);
+        if (!a || !b || !pathClears(arm, q0, *a, *T_d_n) || !pathClears(arm, *a, *b, *T_d_n) ||
+            !pathClears(arm, *b, q, *T_d_n))
+          continue;
+        transitDirect(arm, *a);
+        transitDirect(arm, *b);
+        break;
+      }
+    }
+    transitDirect(arm, q);
+  }
+
+  void transitDirect(int arm, const Eigen::VectorXd& q) {
     const Eigen::VectorXd q0 = seed(arm);
     target[arm].reset();
     const double dmax = (q - q0).cwiseAbs().maxCoeff();
@@ -348,7 +405,7 @@ struct Executor::Impl {
   // a needle at the end of the driver through a wide arc (B, between the slot and where it
   // shows the needle, into the mandrel's side).
   void transitToTool(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, double tol_p, double tol_r,
-                     bool linear = false) {
+                     bool linear = false, const geom::Pose* T_d_n = nullptr) {
     if (use_vision && linear)
       if (const std::optional<geom::Pose> from = seenTool(arm);
           from && (from->translation() - T_c_tool.translation()).norm() < opt.linear_range) {
@@ -369,7 +426,7 @@ struct Executor::Impl {
     const robot::IkResult r = robot::solveIk(cell.arms[arm].model, T_r_ee, q_hint ? *q_hint : seed(arm), ik);
     if (!r.ok())
       throw AttemptFailed{ExecFailure::Unreachable, fmt::format("arm {}: transit target: {}", nameOf(arm), r.message)};
-    transit(arm, r.q);
+    transit(arm, r.q, T_d_n);
     // The motion that follows is servoed: a transit that ends a little off is carried on with.
     if (use_vision) settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
   }
@@ -810,6 +867,7 @@ struct Executor::Impl {
     settle(kC, T_c_m_target, prog.tolerances.delivery_position, prog.tolerances.delivery_rotation,
            ExecFailure::DeliveryNotConverged, opt.delivery_soft_factor);
     // C stands still: its joints now are those of the filtered pose.
+    mandrel_known = true;
     slot.start(st.T_m_s, seenOrFail(kC) * T_ee_tool[kC].inverse() * T_ee_body[kC],
                robot::forwardKinematics(cell.arms[kC].model, state[kC].q), corr[kC]);
     T_c_si = slot.T_c_s();
@@ -834,10 +892,11 @@ struct Executor::Impl {
   // loose_factor x it).
   // Precondition: use_vision (the servoed modes).
   void transitFromAbove(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd* q_hint, bool precise,
-                        bool linear = false) {
+                        bool linear = false, const geom::Pose* T_d_n = nullptr) {
     geom::Pose above = T_c_tool;
     above.translation().z() -= opt.transit_lift;
-    transitToTool(arm, above, q_hint, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, linear);
+    transitToTool(arm, above, q_hint, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation, linear,
+                  T_d_n);
     approach(arm, above, T_c_tool, precise);
   }
 
@@ -909,7 +968,7 @@ struct Executor::Impl {
     } else {
       // The needle is shown to the camera on the way from A's home (clear of the mandrel).
       if (opt.mode == ExecMode::Full) T_dA_n = grip(kA, T_dA_n, 0, "before P1", false, grip_A.has_value());
-      transitFromAbove(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), true);
+      transitFromAbove(kA, T_c_n_P1_start * T_dA_n.inverse(), &P[0].q_nominal.front(), true, false, &T_dA_n);
     }
     const geom::Pose T_c_n0 = T_c_n_P1_start;  // the needle at the cycle's start, as executed
     // B waits open, backed off from P2's start.
@@ -932,7 +991,7 @@ struct Executor::Impl {
       follow(kA, back, [&](const geom::Pose& T_s_n) { return geom::Pose(T_c_si * T_s_n * T_dA_n.inverse()); });
       transit(kB, cell.arms[kB].q_home);
       rec->completed = true;
-      homeA();
+      homeA(&T_dA_n);
       return;
     }
 
@@ -991,15 +1050,15 @@ struct Executor::Impl {
     phase = "tension";
     tension(T_c_si, T_c_n0 * P[4].T_frame_tool.back() * T_dA_n5.inverse());
     rec->completed = true;
-    homeA();
+    homeA(&T_dA_n5);
   }
 
   // A completed attempt ends where the next starts: A at its home with the needle (in the
   // attempt's time, so that what this move does is the attempt's).
-  void homeA() {
+  void homeA(const geom::Pose* T_dA_n) {
     phase = "A back to its home";
     try {
-      transit(kA, cell.arms[kA].q_home);
+      transit(kA, cell.arms[kA].q_home, T_dA_n);
     } catch (const AttemptFailed& f) {
       throw HomeFailed{f};
     }

@@ -25,6 +25,9 @@
 //     correction with the camera paused (pause_vision_in_tension).
 //  6. A back to its home with the needle (a joint-space transit), where the next attempt
 //     starts; a failure there ends the run, the stitch being sewn.
+// A's joint-space transits with the needle (to P1, home) are checked against the mandrel's
+// capsule before they move and go round it when their straight joint path does not clear
+// (ExecOptions::transit_clearance, transit_detours).
 // Every servoed motion runs at the control period: the reference sampled at the elapsed
 // (R-scaled) time, mapped through the frames as measured, converted to the flange by the
 // arm's hand-eye correction (hand_eye_correction.hpp, updated at every camera frame from
@@ -74,6 +77,13 @@ struct ExecOptions {
   double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
   double approach_time = 1.0;       // s
   double transit_lift = 0.02;       // m: to poses near the mandrel from this far above them
+  // A transit of a driver holding the needle keeps it this far from the mandrel's capsule
+  // (the slots' and the adaptor's extent and radius about m's axis); where its straight
+  // joint path does not, by way of its start and end lifted this far towards the camera
+  // (the first that clears; none: the straight path). Design A-D, seed 7: 53 of 124
+  // attempts had A's transits swing the needle through the graft into the mandrel's wall.
+  double transit_clearance = 0.004;  // m
+  std::vector<double> transit_detours{0.04, 0.08, 0.12};  // m
   double linear_range = 0.12;       // m: moves shorter than this are servoed straight lines
   double linear_speed = 0.04;       // m/s along them
   double linear_turn_rate = 0.8;    // rad/s

@@ -128,6 +128,18 @@ TEST(RunCli, AStitchIsSewnTheSameWhicheverStitchesAreSewnWithIt) {
   EXPECT_EQ(one, sequential);
 }
 
+// A's transits with the needle keep it out of the mandrel: design A, seed 7, whose fourth
+// stitch had the needle swung through the graft into the mandrel's wall on A's way from
+// where it showed the needle to P1 (the simulated cell scores that as needle handling).
+TEST(RunCli, TransitsKeepTheNeedleOutOfTheMandrel) {
+  const Fixture& f = fixture();
+  const std::string dir = fresh("transits");
+  const auto r = runCli("run '" + f.program + "' --seed 7 --stitches 4 --report '" + dir + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string report = slurp(dir + "/report.yaml");
+  EXPECT_EQ(report.find("mandrel's wall"), std::string::npos) << r.out;
+}
+
 TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
   const Fixture& f = fixture();
   const std::string dir = fresh("bad");
