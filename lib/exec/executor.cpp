@@ -323,7 +323,6 @@ struct Executor::Impl {
     resumeVision(arm, was_seen);
   }
 
-  // Joint-space move (not servoed), then waits until the arm has stopped.
   // Whether the needle held at T_d_n in `arm`'s jaws clears the mandrel (its capsule grown by
   // transit_clearance, z and radius) with the arm at q, by its correction and the slot's
   // measured mandrel pose.
@@ -353,8 +352,8 @@ struct Executor::Impl {
   // through a wide arc), the transit goes by way of the start and the end lifted towards
   // the camera (transit_detours, the nearest that clears), the turn made up there.
   void transit(int arm, const Eigen::VectorXd& q, const geom::Pose* T_d_n = nullptr) {
-    if (T_d_n && use_vision && mandrel_known && !pathClears(arm, seed(arm), q, *T_d_n)) {
-      const Eigen::VectorXd q0 = seed(arm);
+    const Eigen::VectorXd q0 = seed(arm);
+    if (T_d_n && use_vision && mandrel_known && !pathClears(arm, q0, q, *T_d_n)) {
       const auto lifted = [&](const Eigen::VectorXd& qa, double lift) -> std::optional<Eigen::VectorXd> {
         geom::Pose T = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, qa), T_ee_tool[arm]);
         T.translation().z() -= lift;
@@ -378,6 +377,7 @@ struct Executor::Impl {
     transitDirect(arm, q);
   }
 
+  // Joint-space move (not servoed), then waits until the arm has stopped.
   void transitDirect(int arm, const Eigen::VectorXd& q) {
     const Eigen::VectorXd q0 = seed(arm);
     target[arm].reset();
