@@ -254,11 +254,15 @@ bool SimWorld::tryCapture(int i) {
   return true;
 }
 
-void SimWorld::seat(int i) {
+geom::Pose SimWorld::seatedGrip(int i) const {
   const std::optional<vision::JawClosure> c =
       vision::closeJaws(options_.needle, options_.jaws, T_d_n_[i]);
   const geom::Pose seated = c ? c->T_d_n_seated : T_d_n_[i];
-  T_d_n_[i] = vision::offsetPose(pending_slip_[i]) * seated;
+  return vision::offsetPose(pending_slip_[i]) * seated;
+}
+
+void SimWorld::seat(int i) {
+  T_d_n_[i] = seatedGrip(i);
   updateNeedlePose();
 }
 
@@ -266,6 +270,11 @@ void SimWorld::settleIfFree() {
   if (holder_ < 0 || !settle_pending_[holder_] || holds_[1 - holder_] || tracker_.inFabric())
     return;
   const int i = holder_;
+  // The surface blocks the seating: a needle whose tail has just left the fabric waits
+  // until the seated needle clears it too (the seating moves it up to ~1 mm).
+  const geom::Pose T_m_n = T_w_m().inverse() * T_w_d(i) * seatedGrip(i);
+  for (const Eigen::Vector3d& p : wall_probe_)
+    if (fabric_.height(T_m_n * p) < 0) return;
   settle_pending_[i] = false;
   seat(i);
   SimEvent ev;

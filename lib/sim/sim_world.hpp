@@ -20,8 +20,10 @@
 //     (its tangent perpendicular to y_d), and the grip slips by the noise model's random
 //     NeedleOffset. A needle held elsewhere too stays where it is, gripped as it lies, and
 //     settles (seated and slipped, event Settle) at the first step at which these jaws
-//     alone hold it: closing jaws cannot drag a needle that the other driver clamps, or
-//     that passes through the fabric into a slot of the rigid mandrel, across the slot.
+//     alone hold it and the seated needle lies wholly above the surface (the surface
+//     blocks a seating that would push the tail, just out of the fabric, back into it):
+//     closing jaws cannot drag a needle that the other driver clamps, or that passes
+//     through the fabric into a slot of the rigid mandrel, across the slot.
 //     With SimNoise::slip_at_capture the needle settles at the capture whatever holds it
 //     (the harsher model). The needle moves with its newest grip; opening the jaw that
 //     holds it hands it to the other driver if that one holds it too, else the handover
@@ -182,7 +184,8 @@ class SimWorld {
   void stepJaw(int i, double dt);
   bool tryCapture(int i);
   void release(int i);
-  void seat(int i);  // centre, lay flat and slip the needle in jaws i (pending_slip_)
+  geom::Pose seatedGrip(int i) const;  // T_d_n centred, laid flat and slipped (pending_slip_)
+  void seat(int i);                    // jaws i's grip becomes seatedGrip(i)
   void settleIfFree();
   void updateNeedlePose();
 

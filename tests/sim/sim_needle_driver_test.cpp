@@ -385,5 +385,65 @@ TEST_F(NeedleTest, TheFabricHoldsTheNeedleUntilItIsOut) {
   }
 }
 
+// The surface blocks the seating: the needle drawn out of the fabric (the mandrel backing
+// away, the needle's tail last) settles into A's jaws only once the seated needle is clear
+// of the surface too, and never goes into the mandrel's wall, whatever the seed's slip
+// (up to 1 mm along the jaws, the needle just out of the fabric by less than that).
+TEST_F(NeedleTest, TheSurfaceBlocksASeatingIntoIt) {
+  const InFabric f = needleInFabric();
+  const std::vector<Eigen::Vector3d> arc = needle.arcPoints(25);
+  int seatings = 0, in_wall_after = 0;
+  double lowest_at_settle = INFINITY, lowest_when_out = INFINITY;
+  for (unsigned seed = 22; seed < 42; ++seed) {
+    SimOptions o;
+    o.q_initial[2] = f.q_C;
+    SimCell sim = makeSimCell(cell, slipOnly(false), truth, seed, o);
+    SimWorld& w = *sim.world;
+    sim.drivers.clock->sleepUntil(0.01);
+    sim.drivers.needleDriver('A').open();
+    waitJaws(sim);
+    sim.drivers.needleDriver('A').close();
+    waitJaws(sim);
+    ASSERT_TRUE(w.holds(0));
+    const auto lowest = [&](const SimWorld& world) {
+      const geom::Pose T_m_n = world.T_w_m().inverse() * world.T_w_n();
+      double h = INFINITY;
+      for (const Eigen::Vector3d& p : arc) h = std::min(h, world.fabric().height(T_m_n * p));
+      return h;
+    };
+    bool was_in = true, settled = false;
+    std::size_t seen_events = w.events().size();
+    w.addObserver([&](const SimWorld& world) {
+      if (was_in && !world.stitches().inFabric()) lowest_when_out = std::min(lowest_when_out, lowest(world));
+      was_in = world.stitches().inFabric();
+      for (; seen_events < world.events().size(); ++seen_events)
+        if (world.events()[seen_events].kind == SimEvent::Settle) {
+          ++seatings;
+          settled = true;
+          lowest_at_settle = std::min(lowest_at_settle, lowest(world));
+        }
+      if (settled) {
+        const geom::Pose T_m_n = world.T_w_m().inverse() * world.T_w_n();
+        if (std::any_of(arc.begin(), arc.end(), [&](const auto& p) { return world.fabric().inWall(T_m_n * p); }))
+          ++in_wall_after;
+      }
+    });
+    cell::ArmState st;
+    ASSERT_TRUE(sim.drivers.arm('C').state(st).ok());
+    const Eigen::Vector3d normal_r =
+        cell.armC().T_w_base.linear().transpose() * (w.T_w_m().linear() * f.normal_m);
+    geom::Pose away = st.T_r_ee;
+    away.translation() -= 0.02 * normal_r.normalized();
+    ASSERT_TRUE(sim.drivers.arm('C').commandPose(away, 1.0).ok());
+    sim.drivers.clock->sleepUntil(w.time() + 1.5);
+    EXPECT_TRUE(settled) << "seed " << seed;
+  }
+  EXPECT_EQ(seatings, 20);
+  EXPECT_EQ(in_wall_after, 0);
+  EXPECT_GE(lowest_at_settle, 0.0);
+  // The needle leaves the fabric (each step's motion) closer to the surface than a seating's shift.
+  EXPECT_LT(lowest_when_out, 5e-4);
+}
+
 }  // namespace
 }  // namespace stentsew::sim
