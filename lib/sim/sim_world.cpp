@@ -271,10 +271,11 @@ void SimWorld::settleIfFree() {
     return;
   const int i = holder_;
   // The surface blocks the seating: a needle whose tail has just left the fabric waits
-  // until the seated needle clears it too (the seating moves it up to ~1 mm).
+  // until the seated needle clears it too, by the wire's diameter (the seating moves it
+  // up to ~1 mm; a tail seated onto the surface dipped back under it at the next step).
   const geom::Pose T_m_n = T_w_m().inverse() * T_w_d(i) * seatedGrip(i);
   for (const Eigen::Vector3d& p : wall_probe_)
-    if (fabric_.height(T_m_n * p) < 0) return;
+    if (fabric_.height(T_m_n * p) < options_.needle.wire_diameter) return;
   settle_pending_[i] = false;
   seat(i);
   SimEvent ev;

@@ -20,8 +20,8 @@
 //     (its tangent perpendicular to y_d), and the grip slips by the noise model's random
 //     NeedleOffset. A needle held elsewhere too stays where it is, gripped as it lies, and
 //     settles (seated and slipped, event Settle) at the first step at which these jaws
-//     alone hold it and the seated needle lies wholly above the surface (the surface
-//     blocks a seating that would push the tail, just out of the fabric, back into it):
+//     alone hold it and the seated needle clears the surface by the wire's diameter (the
+//     surface blocks a seating that would push the tail, just out of the fabric, into it):
 //     closing jaws cannot drag a needle that the other driver clamps, or that passes
 //     through the fabric into a slot of the rigid mandrel, across the slot.
 //     With SimNoise::slip_at_capture the needle settles at the capture whatever holds it

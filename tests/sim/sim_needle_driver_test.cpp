@@ -386,9 +386,9 @@ TEST_F(NeedleTest, TheFabricHoldsTheNeedleUntilItIsOut) {
 }
 
 // The surface blocks the seating: the needle drawn out of the fabric (the mandrel backing
-// away, the needle's tail last) settles into A's jaws only once the seated needle is clear
-// of the surface too, and never goes into the mandrel's wall, whatever the seed's slip
-// (up to 1 mm along the jaws, the needle just out of the fabric by less than that).
+// away, the needle's tail last) settles into A's jaws only once the seated needle clears
+// the surface by the wire's diameter, and never goes into the mandrel's wall, whatever the
+// seed's slip (up to 1 mm along the jaws, the needle just out of the fabric by less).
 TEST_F(NeedleTest, TheSurfaceBlocksASeatingIntoIt) {
   const InFabric f = needleInFabric();
   const std::vector<Eigen::Vector3d> arc = needle.arcPoints(25);
@@ -440,7 +440,7 @@ TEST_F(NeedleTest, TheSurfaceBlocksASeatingIntoIt) {
   }
   EXPECT_EQ(seatings, 20);
   EXPECT_EQ(in_wall_after, 0);
-  EXPECT_GE(lowest_at_settle, 0.0);
+  EXPECT_GE(lowest_at_settle, needle.wire_diameter);
   // The needle leaves the fabric (each step's motion) closer to the surface than a seating's shift.
   EXPECT_LT(lowest_when_out, 5e-4);
 }
