@@ -252,16 +252,20 @@ struct Executor::Impl {
 
   Eigen::VectorXd seed(int arm) const { return q_cmd[arm] ? *q_cmd[arm] : state[arm].q; }
 
+  // The joints that put the arm's tool at T_c_tool by its correction, searched from q_start
+  // (`max_starts` starts, `limit_margin_deg` inside every joint limit).
+  robot::IkResult toolIk(int arm, const geom::Pose& T_c_tool, const Eigen::VectorXd& q_start, int max_starts,
+                         double limit_margin_deg) const {
+    robot::IkOptions ik;
+    ik.max_starts = max_starts;
+    ik.limit_margin = limit_margin_deg / kDeg;
+    return robot::solveIk(cell.arms[arm].model, corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]), q_start, ik);
+  }
+
   // Streams the joint set-point that puts the arm's tool at T_c_tool (look-and-move).
   void commandTool(int arm, const geom::Pose& T_c_tool, double duration, const Eigen::VectorXd* q_hint = nullptr) {
-    const robot::RobotModel& model = cell.arms[arm].model;
-    const geom::Pose T_r_ee = corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]);
-    robot::IkOptions ik;
-    ik.max_starts = 2;
-    ik.limit_margin = 0.5 / kDeg;
-    ik.weight_previous = 1.0;
-    robot::IkResult r = robot::solveIk(model, T_r_ee, q_hint ? *q_hint : seed(arm), ik);
-    if (!r.ok() && q_hint) r = robot::solveIk(model, T_r_ee, seed(arm), ik);
+    robot::IkResult r = toolIk(arm, T_c_tool, q_hint ? *q_hint : seed(arm), 2, 0.5);
+    if (!r.ok() && q_hint) r = toolIk(arm, T_c_tool, seed(arm), 2, 0.5);
     if (!r.ok())
       throw AttemptFailed{ExecFailure::Unreachable,
                           fmt::format("arm {}: {} ({:.2f} mm, {:.2f} deg from the target)", nameOf(arm), r.message,
@@ -357,10 +361,7 @@ struct Executor::Impl {
       const auto lifted = [&](const Eigen::VectorXd& qa, double lift) -> std::optional<Eigen::VectorXd> {
         geom::Pose T = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, qa), T_ee_tool[arm]);
         T.translation().z() -= lift;
-        robot::IkOptions ik;
-        ik.limit_margin = 1.0 / kDeg;
-        ik.weight_previous = 1.0;
-        const robot::IkResult r = robot::solveIk(cell.arms[arm].model, corr[arm].flangeFor(T, T_ee_tool[arm]), qa, ik);
+        const robot::IkResult r = toolIk(arm, T, qa, 16, 1.0);
         if (!r.ok()) return std::nullopt;
         return r.q;
       };
@@ -419,11 +420,7 @@ struct Executor::Impl {
         settle(arm, T_c_tool, tol_p, tol_r, ExecFailure::ServoNotConverged, opt.loose_factor);
         return;
       }
-    const geom::Pose T_r_ee = corr[arm].flangeFor(T_c_tool, T_ee_tool[arm]);
-    robot::IkOptions ik;
-    ik.limit_margin = 1.0 / kDeg;
-    ik.max_starts = 16;
-    const robot::IkResult r = robot::solveIk(cell.arms[arm].model, T_r_ee, q_hint ? *q_hint : seed(arm), ik);
+    const robot::IkResult r = toolIk(arm, T_c_tool, q_hint ? *q_hint : seed(arm), 16, 1.0);
     if (!r.ok())
       throw AttemptFailed{ExecFailure::Unreachable, fmt::format("arm {}: transit target: {}", nameOf(arm), r.message)};
     transit(arm, r.q, T_d_n);
@@ -746,7 +743,7 @@ struct Executor::Impl {
     });
     const auto showAt = [&](const geom::Pose& T_c_d) {
       transitToTool(driver, T_c_d, nullptr, 3 * prog.tolerances.servo_position, 3 * prog.tolerances.servo_rotation,
-                    driver == kB);
+                    driver == kB, &expected);
     };
     // At most two places where the needle was looked for, and four reached or not (an
     // adaptor hidden or a servo that does not converge at one place: the next).
@@ -1029,7 +1026,7 @@ struct Executor::Impl {
         // Back to where P3 ended; the needle there is B's pose times the detected grip.
         // (Loosely: the needle's frame for P4 is measured where B stops.)
         phase = "B back to P3's end";
-        transitFromAbove(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), false, true);
+        transitFromAbove(kB, T_c_dB_P3_end, &P[2].q_nominal.back(), false, true, &g);
         T_c_n_P4 = seenOrFail(kB) * g;
       } else {
         T_c_n_P4 = T_c_dB_P3_end * T_dB_n_seated;
@@ -1139,7 +1136,7 @@ struct Executor::Impl {
         g = *found;
         // Where B hands over: where P3 ends, in the sewing pose's frame.
         transitFromAbove(kB, T_c_sew() * prog.cycle[2].T_frame_tool.back() * g.inverse(), &prog.cycle[2].q_nominal.back(),
-                         true, true);
+                         true, true, &g);
       }
       const geom::Pose T_c_n = use_vision ? geom::Pose(seenOrFail(kB) * g)
                                           : geom::Pose(T_c_sew() * prog.cycle[2].T_frame_tool.back());
@@ -1150,12 +1147,14 @@ struct Executor::Impl {
         if (const auto T_c_dB = seenTool(kB)) approach(kB, *T_c_dB, backedOff(*T_c_dB), false);
     }
     transit(kB, cell.arms[kB].q_home);
+    geom::Pose T_dA_n = expectedGripA();
     if (opt.mode == ExecMode::Full) {
       // The needle must be in A now.
-      if (!presentAndDetect(kA, expectedGripA(), 0, grip_A.has_value()))
-        throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
+      const std::optional<geom::Pose> found = presentAndDetect(kA, T_dA_n, 0, grip_A.has_value());
+      if (!found) throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
+      T_dA_n = *found;
     }
-    transit(kA, cell.arms[kA].q_home);
+    transit(kA, cell.arms[kA].q_home, &T_dA_n);
   }
 
   void stopArms() {
