@@ -158,6 +158,10 @@ CompileResult compileProgram(const CompileInputs& in, const CompileOptions& opt)
   if (!pl.mandrel_trajectory)
     return failure(CompileResult::Status::PlanInconsistent, plan_file, "mandrel_trajectory",
                    "the plan has no robot C trajectory (made with --no-trajectory?); plan it with a cell");
+  const double outer_diameter = std::max(pl.mandrel.outer_diameter_min, pl.mandrel.outer_diameter_max);
+  if (pl.mandrel.length > 0 && outer_diameter > 0)
+    prog.mandrel = {true, pl.mandrel.point, pl.mandrel.direction.normalized(), pl.mandrel.length, outer_diameter,
+                    pl.mandrel.centreline};
   const plan::PlanFile::MandrelTrajectory& mt = *pl.mandrel_trajectory;
   if (!in.plan_cell_matches) {
     const std::string msg = fmt::format("the plan was made for cell '{}', not '{}'", mt.cell, cell_file);

@@ -155,8 +155,8 @@ double positive(const YamlView& v, double hi) {
 
 Program readProgramView(const YamlView& top) {
   top.requireHeader("program", 1);
-  top.allowKeys({"units", "sources", "sewing_pose", "T_d_n_nominal", "joint_margin", "demonstrated_stitch", "cycle",
-                 "tolerances", "recovery", "reach", "stitches"});
+  top.allowKeys({"units", "sources", "sewing_pose", "T_d_n_nominal", "joint_margin", "demonstrated_stitch", "mandrel",
+                 "cycle", "tolerances", "recovery", "reach", "stitches"});
   Program p;
   if (top["units"].asString() != "SI (m, rad, s, N)") top["units"].fail("expected 'SI (m, rad, s, N)'");
   const YamlView src = top["sources"];
@@ -185,6 +185,22 @@ Program readProgramView(const YamlView& top) {
     const double n = ds["trials"].asDouble(1, 1e6);
     if (n != std::floor(n)) ds["trials"].fail("expected an integer");
     p.demonstrated_stitch.trials = static_cast<int>(n);
+  }
+
+  if (top.has("mandrel")) {
+    const YamlView md = top["mandrel"];
+    md.allowKeys({"point", "direction", "length", "outer_diameter", "centreline"});
+    p.mandrel.known = true;
+    p.mandrel.point = md["point"].asVector(3);
+    if (p.mandrel.point.norm() > 1.0)
+      md["point"].fail(fmt::format("{:.0f} mm from the mandrel frame's origin: expected metres", 1e3 * p.mandrel.point.norm()));
+    p.mandrel.direction = readUnit(md["direction"]);
+    p.mandrel.length = positive(md["length"], 1.0);
+    p.mandrel.outer_diameter = positive(md["outer_diameter"], 0.5);
+    if (md.has("centreline")) {
+      const YamlView cl = md["centreline"];
+      for (std::size_t i = 0; i < cl.size(); ++i) p.mandrel.centreline.push_back(cl.at(i).asVector(3));
+    }
   }
 
   const YamlView cy = top["cycle"];
@@ -457,6 +473,21 @@ std::string programToYaml(const Program& p) {
     out << YAML::Key << "demonstrated_stitch" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "size"
         << YAML::Value << p.demonstrated_stitch.size << YAML::Key << "sd" << YAML::Value << p.demonstrated_stitch.sd
         << YAML::Key << "trials" << YAML::Value << p.demonstrated_stitch.trials << YAML::EndMap;
+  if (p.mandrel.known) {
+    out << YAML::Key << "mandrel" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "point" << YAML::Value;
+    emitVector(out, p.mandrel.point);
+    out << YAML::Key << "direction" << YAML::Value;
+    emitVector(out, p.mandrel.direction);
+    out << YAML::Key << "length" << YAML::Value << p.mandrel.length;
+    out << YAML::Key << "outer_diameter" << YAML::Value << p.mandrel.outer_diameter;
+    if (!p.mandrel.centreline.empty()) {
+      out << YAML::Key << "centreline" << YAML::Value << YAML::BeginSeq;
+      for (const Eigen::Vector3d& c : p.mandrel.centreline) emitVector(out, c);
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
 
   out << YAML::Key << "cycle" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "duration_demo" << YAML::Value << p.cycle_duration_demo;

@@ -12,6 +12,8 @@
 //   T_d_n_nominal: pose            # the nominal grip (needle in the jaw frame)
 //   joint_margin: rad
 //   demonstrated_stitch: {size: m, sd: m, trials: N}   # optional: the stitch the trials sewed
+//   mandrel: {point: [3] m, direction: [3], length: m, outer_diameter: m,
+//             centreline: [[3] m, ...] (bent only)}   # optional: the plan's mandrel body, in m
 //   cycle:                         # executed by every stitch with s0 -> its slot (program.hpp)
 //     duration_demo: s             # sum of the demonstrated durations
 //     duration: s                  # after R

@@ -168,6 +168,18 @@ struct Program {
     double size = 0, sd = 0;
     int trials = 0;
   } demonstrated_stitch;
+  // The mandrel's body in m, from the plan (plan::PlanFile::Mandrel): its axis from `point`
+  // (the mesh's low end) along the unit `direction` for `length`, its largest outer
+  // diameter; a bent mandrel's centreline (every ~5 mm). What the executor keeps the needle
+  // clear of beyond the slots (a straight mandrel runs past them: design A's 90 mm against
+  // its slots' 17-70 mm). known = false in a program without it.
+  struct MandrelBody {
+    bool known = false;
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();       // m
+    Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  // unit
+    double length = 0, outer_diameter = 0;                 // m
+    std::vector<Eigen::Vector3d> centreline;               // m; bent mandrels only
+  } mandrel;
   std::vector<Stitch> stitches;    // in sewing order
 };
 

@@ -30,6 +30,27 @@ TEST(Compile, DesignAOnTheDefaultCellCompiles) {
   EXPECT_NEAR(p.tension.direction_s.norm(), 1.0, 1e-12);
 }
 
+// The mandrel's body, which the executor keeps the needle clear of, is the plan's: design A
+// (designs/A.yaml) is a straight 90 mm mandrel of 44 mm outer diameter along m's z axis.
+TEST(Compile, TheMandrelsBodyComesFromThePlan) {
+  const CompileResult r = compileProgram(fixture().inputs);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const Program::MandrelBody& m = r.program.mandrel;
+  ASSERT_TRUE(m.known);
+  EXPECT_NEAR(m.length, 0.090, 1e-6);
+  EXPECT_NEAR(m.outer_diameter, 0.044, 1e-6);
+  EXPECT_NEAR(m.direction.dot(Eigen::Vector3d::UnitZ()), 1.0, 1e-9);
+  EXPECT_LT(m.point.norm(), 1e-6);
+  EXPECT_TRUE(m.centreline.empty());
+  for (const Stitch& st : r.program.stitches) {  // every slot lies on that body
+    const Eigen::Vector3d o = st.T_m_s.translation() - m.point;
+    const double h = o.dot(m.direction);
+    EXPECT_GT(h, 0);
+    EXPECT_LT(h, m.length);
+    EXPECT_NEAR((o - h * m.direction).norm(), m.outer_diameter / 2, 1e-3) << st.slot;
+  }
+}
+
 // eq. 8 from an independent composition: the slot seen at the sewing pose in the camera,
 // and robot C's forward kinematics at the plan's configuration putting the mandrel there.
 TEST(Compile, DeliveryTargetIsEquationEight) {

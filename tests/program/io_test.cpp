@@ -73,6 +73,13 @@ TEST(ProgramIo, RoundTripKeepsEveryField) {
   EXPECT_EQ(b.demonstrated_stitch.trials, a.demonstrated_stitch.trials);
   EXPECT_NEAR(b.demonstrated_stitch.size, a.demonstrated_stitch.size, 1e-12);
   EXPECT_NEAR(b.demonstrated_stitch.sd, a.demonstrated_stitch.sd, 1e-12);
+  ASSERT_TRUE(a.mandrel.known);
+  EXPECT_TRUE(b.mandrel.known);
+  EXPECT_LT((b.mandrel.point - a.mandrel.point).norm(), 1e-15);
+  EXPECT_LT((b.mandrel.direction - a.mandrel.direction).norm(), 1e-15);
+  EXPECT_EQ(b.mandrel.length, a.mandrel.length);
+  EXPECT_EQ(b.mandrel.outer_diameter, a.mandrel.outer_diameter);
+  EXPECT_EQ(b.mandrel.centreline.size(), a.mandrel.centreline.size());
 }
 
 // A program written before needle_slide existed: the slide counts towards needle_rotation.
@@ -84,6 +91,7 @@ TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
   n["cycle"].remove("depth_margin");
   n["cycle"].remove("needle_circle");
   n.remove("demonstrated_stitch");
+  n.remove("mandrel");
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << n;
@@ -94,6 +102,8 @@ TEST(ProgramIo, NeedleSlideAndDepthMarginAreOptional) {
   EXPECT_EQ(programToYaml(old).find("needle_circle"), std::string::npos);
   EXPECT_EQ(old.demonstrated_stitch.trials, 0);  // unknown: the report leaves it out
   EXPECT_EQ(programToYaml(old).find("demonstrated_stitch"), std::string::npos);
+  EXPECT_FALSE(old.mandrel.known);  // the executor keeps the needle clear of the slots' extent alone
+  EXPECT_EQ(programToYaml(old).find("mandrel:"), std::string::npos);
 }
 
 // Each kind of bad input: the error names the file and the key path.
@@ -149,6 +159,12 @@ TEST(ProgramIo, RejectsBadPrograms) {
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["size"] = -0.004; }, "demonstrated_stitch.size");
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["trials"] = 2.5; }, "demonstrated_stitch.trials");
   expectError([](YAML::Node& n) { n["demonstrated_stitch"]["mean"] = 0.004; }, "demonstrated_stitch.mean");
+  expectError([](YAML::Node& n) { n["mandrel"]["length"] = -0.09; }, "mandrel.length");
+  expectError([](YAML::Node& n) { n["mandrel"]["outer_diameter"] = 44.0; }, "mandrel.outer_diameter");
+  expectError([](YAML::Node& n) { n["mandrel"]["direction"][2] = 2.0; }, "mandrel.direction");
+  expectError([](YAML::Node& n) { n["mandrel"]["point"][0] = 25.0; }, "mandrel.point");
+  expectError([](YAML::Node& n) { n["mandrel"]["centreline"].push_back(0.01); }, "mandrel.centreline");
+  expectError([](YAML::Node& n) { n["mandrel"]["radius"] = 0.022; }, "mandrel.radius");
   expectError([](YAML::Node& n) { n["recovery"]["on_failure"] = "retry"; }, "recovery.on_failure");
   expectError([](YAML::Node& n) { n["recovery"]["retries"] = -1; }, "recovery.retries");
   expectError([](YAML::Node& n) { n["stitches"][1]["index"] = 5; }, "stitches[1].index");
