@@ -104,7 +104,9 @@ TEST(NeedleCircle, PutsTheInFabricPosesOnOneCircle) {
         EXPECT_NEAR((after[k].translation() - r.centre_s0).norm(), 0, 1e-12) << k;
         EXPECT_NEAR((after[k].linear().col(2) - r.axis_s0).norm(), 0, 1e-12) << k;
         const double t = turn(after[k], r.axis_s0, E);
-        if (!std::isnan(prev_turn)) EXPECT_GE(std::remainder(t - prev_turn, 2 * M_PI), -1e-12) << k;
+        if (!std::isnan(prev_turn)) {
+          EXPECT_GE(std::remainder(t - prev_turn, 2 * M_PI), -1e-12) << k;
+        }
         prev_turn = t;
       } else if (h >= opt.blend_height) {
         ++kept;

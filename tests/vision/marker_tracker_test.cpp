@@ -287,7 +287,9 @@ TEST_F(MarkerTrackerTest, BodyOutOfViewIsSearchedForEveryFewFrames) {
     const sim::Frame f = render(in_view ? all : mandrel, k / 20.0, 400 + k);
     const TrackerOutput o = tracker.update(f.image, k / 20.0);
     ASSERT_TRUE(o.body("mandrel_adaptor")->pose.ok) << "frame " << k;
-    if (k < opt.lost_patience) EXPECT_TRUE(o.full_detection) << "frame " << k;
+    if (k < opt.lost_patience) {
+      EXPECT_TRUE(o.full_detection) << "frame " << k;
+    }
     if (!in_view) {
       EXPECT_EQ(o.body("driver_A")->state, TrackState::Lost);
       if (k >= opt.lost_patience) full_while_out += o.full_detection;
