@@ -86,6 +86,18 @@ class NeedleTest : public ::testing::Test {
     f.q_C = ik.q;
     return f;
   }
+  // Robot C backs the mandrel 2 cm away along the slot's normal in 1 s (the needle comes out
+  // of the fabric, its tail last), and the cell runs 1.5 s on.
+  void drawMandrelOff(SimCell& sim, const InFabric& f) {
+    cell::ArmState st;
+    ASSERT_TRUE(sim.drivers.arm('C').state(st).ok());
+    const Eigen::Vector3d normal_w = sim.world->T_w_m().linear() * f.normal_m;
+    const Eigen::Vector3d normal_r = cell.armC().T_w_base.linear().transpose() * normal_w;
+    geom::Pose away = st.T_r_ee;
+    away.translation() -= 0.02 * normal_r.normalized();
+    ASSERT_TRUE(sim.drivers.arm('C').commandPose(away, 1.0).ok());
+    sim.drivers.clock->sleepUntil(sim.world->time() + 1.5);
+  }
   static bool hasEvent(const SimWorld& w, SimEvent::Kind kind) {
     for (const auto& e : w.events())
       if (e.kind == kind) return true;
@@ -361,21 +373,14 @@ TEST_F(NeedleTest, TheFabricHoldsTheNeedleUntilItIsOut) {
       EXPECT_GT(moved, 1e-5);
     else
       EXPECT_LT(moved, 1e-12);
-    // The mandrel backs away 2 cm along the slot's normal: the needle comes out.
-    cell::ArmState st;
-    ASSERT_TRUE(sim.drivers.arm('C').state(st).ok());
-    const Eigen::Vector3d normal_w = w.T_w_m().linear() * f.normal_m;
-    const Eigen::Vector3d normal_r = cell.armC().T_w_base.linear().transpose() * normal_w;
-    geom::Pose away = st.T_r_ee;
-    away.translation() -= 0.02 * normal_r.normalized();
+    // The mandrel backs away: the needle comes out.
     bool settled_in_fabric = false;
     w.addObserver([&](const SimWorld& world) {
       if (world.stitches().inFabric() && !world.events().empty() &&
           world.events().back().kind == SimEvent::Settle)
         settled_in_fabric = true;
     });
-    ASSERT_TRUE(sim.drivers.arm('C').commandPose(away, 1.0).ok());
-    sim.drivers.clock->sleepUntil(w.time() + 1.5);
+    drawMandrelOff(sim, f);
     ASSERT_FALSE(w.stitches().inFabric());
     EXPECT_FALSE(settled_in_fabric);
     EXPECT_EQ(hasEvent(w, SimEvent::Settle), !at_capture);
@@ -428,14 +433,7 @@ TEST_F(NeedleTest, TheSurfaceBlocksASeatingIntoIt) {
           ++in_wall_after;
       }
     });
-    cell::ArmState st;
-    ASSERT_TRUE(sim.drivers.arm('C').state(st).ok());
-    const Eigen::Vector3d normal_r =
-        cell.armC().T_w_base.linear().transpose() * (w.T_w_m().linear() * f.normal_m);
-    geom::Pose away = st.T_r_ee;
-    away.translation() -= 0.02 * normal_r.normalized();
-    ASSERT_TRUE(sim.drivers.arm('C').commandPose(away, 1.0).ok());
-    sim.drivers.clock->sleepUntil(w.time() + 1.5);
+    drawMandrelOff(sim, f);
     EXPECT_TRUE(settled) << "seed " << seed;
   }
   EXPECT_EQ(seatings, 20);
