@@ -1,6 +1,6 @@
 stentsew_add_test(exec_test arm_history_test.cpp hand_eye_correction_test.cpp needle_grip_test.cpp io_test.cpp
   slot_estimate_test.cpp
-  settle_verdict_test.cpp
+  settle_verdict_test.cpp mandrel_keep_out_test.cpp
   LIBS stentsew_exec stentsew_sim stentsew_robot stentsew_vision stentsew_geom fmt::fmt yaml-cpp)
 stentsew_add_test(run_cli_test run_cli_test.cpp LIBS stentsew_exec fmt::fmt yaml-cpp)
 add_dependencies(run_cli_test stentsew)
