@@ -7,6 +7,7 @@
 
 #include "exec/arm_history.hpp"
 #include "exec/hand_eye_correction.hpp"
+#include "exec/mandrel_keep_out.hpp"
 #include "exec/needle_grip.hpp"
 #include "exec/settle_verdict.hpp"
 #include "exec/slot_estimate.hpp"
@@ -124,11 +125,9 @@ struct Executor::Impl {
   // in replay).
   SlotEstimate slot;
   geom::Pose T_c_si = geom::Pose::Identity();
-  // The mandrel with its adaptor as a capsule about m's z axis (presentationClearance): over
-  // the slots' and the adaptor's extent along z, radius the slots' (or the adaptor's).
-  struct MandrelCapsule {
-    double z_lo = 0, z_hi = 0, radius = 0;  // m
-  } mandrel_capsule;
+  // The mandrel with its adaptor as cylinders in m (mandrel_keep_out.hpp; needleClears,
+  // presentationClearance).
+  std::vector<geom::Cylinder> mandrel_keep_out;
 
   Impl(const program::Program& p, const cell::CellConfig& c, cell::Drivers& d, ExecOptions o)
       : prog(p), cell(c), drv(d), opt(std::move(o)), use_vision(opt.mode != ExecMode::Replay) {
@@ -142,16 +141,7 @@ struct Executor::Impl {
                         {opt.slot_gate_position, opt.slot_gate_rotation, opt.slot_rotation_from_encoders,
                          opt.slot_position_from_encoders});
     needle_probe = needle.arcPoints(12);
-    const cell::PrismAdaptor& ad = cell.mandrel_adaptor;
-    MandrelCapsule& mc = mandrel_capsule;
-    mc.z_lo = (T_ee_tool[kC].inverse() * T_ee_body[kC]).translation().z() - ad.length / 2;
-    mc.z_hi = mc.z_lo + ad.length;
-    mc.radius = ad.across_flats / 2;
-    for (const program::Stitch& st : prog.stitches) {
-      const Eigen::Vector3d o = st.T_m_s.translation();
-      mc.z_lo = std::min(mc.z_lo, o.z()), mc.z_hi = std::max(mc.z_hi, o.z());
-      mc.radius = std::max(mc.radius, std::hypot(o.x(), o.y()));
-    }
+    mandrel_keep_out = mandrelKeepOut(prog, cell.mandrel_adaptor, T_ee_tool[kC].inverse() * T_ee_body[kC]);
     for (int i = 0; i < 2; ++i) {
       T_ee_body[i] = cell.needle_drivers[i].adaptor.T_ee_adaptor;
       T_ee_tool[i] = cell.needle_drivers[i].T_ee_d;
@@ -327,54 +317,144 @@ struct Executor::Impl {
     resumeVision(arm, was_seen);
   }
 
-  // Whether the needle held at T_d_n in `arm`'s jaws clears the mandrel (its capsule grown by
-  // transit_clearance, z and radius) with the arm at q, by its correction and the slot's
-  // measured mandrel pose.
-  bool needleClears(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n) const {
-    const geom::Pose T_m_n = slot.T_c_m().inverse() *
+  // The least distance (m, negative inside) of the needle held at T_d_n in `arm`'s jaws
+  // from the mandrel's keep-out (mandrel_keep_out) with the arm at q, by its correction, and
+  // the mandrel at T_c_m.
+  double needleDistance(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n, const geom::Pose& T_c_m) const {
+    const geom::Pose T_m_n = T_c_m.inverse() *
                              corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]) * T_d_n;
-    const MandrelCapsule& mc = mandrel_capsule;
-    const double m = opt.transit_clearance;
+    double d = INFINITY;
     for (const Eigen::Vector3d& p : needle_probe) {
       const Eigen::Vector3d x = T_m_n * p;
-      if (x.z() > mc.z_lo - m && x.z() < mc.z_hi + m && std::hypot(x.x(), x.y()) < mc.radius + m) return false;
+      for (const geom::Cylinder& k : mandrel_keep_out) d = std::min(d, k.distance(x));
     }
-    return true;
+    return d;
   }
-  // The same along a transit's joint path from q0 to q1 (as transit moves).
+  // The mandrel as the slot measured it at the last delivery; before the first, where C's
+  // correction puts it.
+  geom::Pose mandrelPose() const {
+    if (mandrel_known) return slot.T_c_m();
+    return corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, state[kC].q), T_ee_tool[kC]);
+  }
+  // Whether it clears the mandrel by transit_clearance, the mandrel at T_c_m (default:
+  // mandrelPose()).
+  bool needleClears(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n) const {
+    return needleClearsAt(arm, q, T_d_n, mandrelPose());
+  }
+  bool needleClearsAt(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n, const geom::Pose& T_c_m) const {
+    return needleDistance(arm, q, T_d_n, T_c_m) >= opt.transit_clearance;
+  }
+  // The same along a transit's joint path from q0 to q1 (as transit moves). A path that
+  // starts nearer than transit_clearance (the needle drawn back from a failed pull) clears
+  // when it comes no nearer than it starts.
   bool pathClears(int arm, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const geom::Pose& T_d_n) const {
-    const int n = std::max(8, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / (2 / kDeg))));
-    for (int k = 0; k <= n; ++k) {
+    const geom::Pose T_c_m = mandrelPose();
+    const double need = std::min(opt.transit_clearance, needleDistance(arm, q0, T_d_n, T_c_m));
+    const int n = std::max(8, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / (0.5 / kDeg))));
+    for (int k = 1; k <= n; ++k) {
       const double s = static_cast<double>(k) / n, h = s * s * (3 - 2 * s);
-      if (!needleClears(arm, q0 + h * (q1 - q0), T_d_n)) return false;
+      if (needleDistance(arm, q0 + h * (q1 - q0), T_d_n, T_c_m) < need) return false;
     }
     return true;
   }
 
-  // A joint-space transit. `T_d_n`: the arm holds the needle so; where the straight joint
-  // path would take it into the mandrel (a wrist turning at the end of the driver swings it
-  // through a wide arc), the transit goes by way of the start and the end lifted towards
-  // the camera (transit_detours, the nearest that clears), the turn made up there.
-  void transit(int arm, const Eigen::VectorXd& q, const geom::Pose* T_d_n = nullptr) {
-    const Eigen::VectorXd q0 = seed(arm);
-    if (T_d_n && use_vision && mandrel_known && !pathClears(arm, q0, q, *T_d_n)) {
-      const auto lifted = [&](const Eigen::VectorXd& qa, double lift) -> std::optional<Eigen::VectorXd> {
-        geom::Pose T = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, qa), T_ee_tool[arm]);
-        T.translation().z() -= lift;
-        const robot::IkResult r = toolIk(arm, T, qa, 16, 1.0);
-        if (!r.ok()) return std::nullopt;
-        return r.q;
-      };
-      for (const double lift : opt.transit_detours) {
-        const auto a = lifted(q0, lift), b = lifted(q, lift);
-        if (!a || !b || !pathClears(arm, q0, *a, *T_d_n) || !pathClears(arm, *a, *b, *T_d_n) ||
-            !pathClears(arm, *b, q, *T_d_n))
-          continue;
-        transitDirect(arm, *a);
-        transitDirect(arm, *b);
-        break;
-      }
+  // Detour waypoints near the arm at q holding the needle at T_d_n: the tool moved by each
+  // of transit_detours towards the camera, radially away from the mandrel's axis (its
+  // keep-out's nearest cylinder, as measured), and half-way between the two directions.
+  // Unreachable ones are unset.
+  std::vector<std::optional<Eigen::VectorXd>> detourWaypoints(int arm, const Eigen::VectorXd& q,
+                                                              const geom::Pose& T_d_n) const {
+    const geom::Pose T_c_tool = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]);
+    const geom::Pose T_c_m = mandrelPose();
+    const Eigen::Vector3d x_m = T_c_m.inverse() * (T_c_tool * T_d_n.translation());
+    const geom::Cylinder* nearest = nullptr;
+    for (const geom::Cylinder& k : mandrel_keep_out)
+      if (!nearest || k.distance(x_m) < nearest->distance(x_m)) nearest = &k;
+    const Eigen::Vector3d up(0, 0, -1);
+    Eigen::Vector3d radial = up;
+    if (nearest) {
+      const Eigen::Vector3d r = T_c_m.linear() * (x_m - nearest->closestOnAxis(x_m));
+      if (r.norm() > 1e-6) radial = r.normalized();
     }
+    std::vector<std::optional<Eigen::VectorXd>> out;
+    for (const double step : opt.transit_detours)
+      for (const Eigen::Vector3d& dir : {up, radial, Eigen::Vector3d((up + radial).normalized())}) {
+        geom::Pose T = T_c_tool;
+        T.translation() += step * dir;
+        const robot::IkResult r = toolIk(arm, T, q, 16, 1.0);
+        out.push_back(r.ok() ? std::optional<Eigen::VectorXd>(r.q) : std::nullopt);
+      }
+    return out;
+  }
+
+  // A route for a transit from q0 to q holding the needle at T_d_n that clears the mandrel:
+  // the waypoints between (none: the straight joint path clears); unset when none is found.
+  // Tried in order: the straight path, then by each of transit_detours, nearest first, a
+  // waypoint near the start, near the end, or both (detourWaypoints), the two lifted
+  // towards the camera first (a wrist turning at the end of the driver swings the needle
+  // through a wide arc: the turn is made up there).
+  std::optional<std::vector<Eigen::VectorXd>> clearRoute(int arm, const Eigen::VectorXd& q0, const Eigen::VectorXd& q,
+                                                         const geom::Pose& T_d_n) const {
+    if (pathClears(arm, q0, q, T_d_n)) return std::vector<Eigen::VectorXd>{};
+    const auto w0 = detourWaypoints(arm, q0, T_d_n), w1 = detourWaypoints(arm, q, T_d_n);
+    const int kinds = 3;
+    // (i, j): the kinds of waypoint near the start and the end, 0 for none.
+    std::vector<std::pair<int, int>> order{{1, 1}};
+    for (int i = 0; i <= kinds; ++i)
+      for (int j = 0; j <= kinds; ++j)
+        if ((i || j) && !(i == 1 && j == 1)) order.emplace_back(i, j);
+    for (std::size_t l = 0; l < opt.transit_detours.size(); ++l)
+      for (const auto& [i, j] : order) {
+        const std::optional<Eigen::VectorXd> a = i ? w0[l * kinds + i - 1] : q0, b = j ? w1[l * kinds + j - 1] : q;
+        if (!a || !b) continue;
+        if ((i && !pathClears(arm, q0, *a, T_d_n)) || !pathClears(arm, *a, *b, T_d_n) ||
+            (j && !pathClears(arm, *b, q, T_d_n)))
+          continue;
+        std::vector<Eigen::VectorXd> route;
+        if (i) route.push_back(*a);
+        if (j) route.push_back(*b);
+        return route;
+      }
+    return std::nullopt;
+  }
+
+  // Where A can wait holding the needle: its home, then its home lifted towards the camera by
+  // each of transit_detours (on design A's second ring the mandrel's adaptor stands at A's
+  // home), the reachable ones.
+  std::vector<Eigen::VectorXd> waitingPosesA() const {
+    const Eigen::VectorXd& q_home = cell.arms[kA].q_home;
+    std::vector<Eigen::VectorXd> out{q_home};
+    const geom::Pose T_c_home = corr[kA].predict(robot::forwardKinematics(cell.arms[kA].model, q_home), T_ee_tool[kA]);
+    for (const double lift : opt.transit_detours) {
+      geom::Pose T = T_c_home;
+      T.translation().z() -= lift;
+      if (const robot::IkResult r = toolIk(kA, T, q_home, 16, 1.0); r.ok()) out.push_back(r.q);
+    }
+    return out;
+  }
+
+  // A, holding the needle at T_dA_n, to the first of its waiting poses where `clears` holds
+  // and a route to it clears the mandrel (default: the needle clear of the mandrel as
+  // measured); its home when there is none.
+  void toWaitingPoseA(const geom::Pose& T_dA_n, const std::function<bool(const Eigen::VectorXd&)>& clears = {}) {
+    if (use_vision)
+      for (const Eigen::VectorXd& q : waitingPosesA())
+        if (clears ? clears(q) : needleClears(kA, q, T_dA_n))
+          if (const auto route = clearRoute(kA, seed(kA), q, T_dA_n)) {
+            for (const Eigen::VectorXd& w : *route) transitDirect(kA, w);
+            transitDirect(kA, q);
+            return;
+          }
+    transit(kA, cell.arms[kA].q_home, &T_dA_n);
+  }
+
+  // A joint-space transit. `T_d_n`: the arm holds the needle so; where the straight joint
+  // path would take it into the mandrel, the transit goes by way of a clearRoute (straight
+  // when there is none).
+  void transit(int arm, const Eigen::VectorXd& q, const geom::Pose* T_d_n = nullptr) {
+    if (T_d_n && use_vision)
+      if (const auto route = clearRoute(arm, seed(arm), q, *T_d_n))
+        for (const Eigen::VectorXd& w : *route) transitDirect(arm, w);
     transitDirect(arm, q);
   }
 
@@ -685,10 +765,12 @@ struct Executor::Impl {
 
   // How clearly the needle, held with grip T_d_n by jaws at T_c_d, stands against the
   // background: the image distance (px, left camera) of the needle's centre from the
-  // silhouettes of the mandrel with its adaptor (a capsule about m's z axis over the slots'
-  // extent and the adaptor, as measured now) and of the other driver (its adaptor and
-  // shaft), less the needle's projected radius. Markers and the mandrel's edges behind the
-  // wire hide it from the detector.
+  // silhouettes of the mandrel with its adaptor (mandrel_keep_out, as measured now, each
+  // part as wide as the widest: the adaptor's markers and the mandrel's edges near its
+  // outline clutter the background too; with the mandrel's own radius the puncture trials'
+  // error rose from 0.17 to 0.26 mm) and of the other driver (its adaptor and shaft), less
+  // the needle's projected radius. Markers and the mandrel's edges behind the wire hide it
+  // from the detector.
   double presentationClearance(int driver, const geom::Pose& T_c_d, const geom::Pose& T_d_n) const {
     const vision::CameraModel& cam = vision->camera().left;
     const double f = cam.K(0, 0);
@@ -705,8 +787,9 @@ struct Executor::Impl {
       const double r_px = f * radius / std::min(a.z(), b.z());
       clearance = std::min(clearance, (pa + s * ab - p).norm() - r_px - needle_px);
     };
-    const MandrelCapsule& mc = mandrel_capsule;
-    capsule(slot.T_c_m() * Eigen::Vector3d(0, 0, mc.z_lo), slot.T_c_m() * Eigen::Vector3d(0, 0, mc.z_hi), 1.1 * mc.radius);
+    double widest = 0;
+    for (const geom::Cylinder& k : mandrel_keep_out) widest = std::max(widest, k.radius);
+    for (const geom::Cylinder& k : mandrel_keep_out) capsule(slot.T_c_m() * k.a, slot.T_c_m() * k.b, 1.1 * widest);
     const int other = 1 - driver;
     if (const auto T_c_b = vision->pose(bodyOf(other), now())) {
       const cell::PrismAdaptor& oa = cell.needle_drivers[other].adaptor;
@@ -844,8 +927,64 @@ struct Executor::Impl {
 
   geom::Pose T_c_sew() const { return prog.cell.T_c_sew; }
 
+  // Where C's transit to st's slot ends: the plan's q_C re-solved for the mandrel's target
+  // through C's correction, as the servo that follows solves it (commandTool), until the
+  // redundancy's objective moves it no more (robot::IkOptions: towards the joint ranges'
+  // centres). From the plan's q_C the servo's first set-points swung C's elbow along its
+  // self-motion by 0.54, 0.32, 0.21, 0.14 rad in successive 20 ms periods (design A, seed
+  // 8, slot 20), the mandrel off its path in between: through the needle A held at home.
+  Eigen::VectorXd deliveryConfiguration(const program::Stitch& st) const {
+    Eigen::VectorXd q = st.q_C;
+    if (!use_vision) return q;
+    for (int k = 0; k < opt.delivery_settle_solves; ++k) {
+      const robot::IkResult r = toolIk(kC, st.T_c_m, q, 1, 0.5);
+      if (!r.ok()) break;
+      const double step = (r.q - q).cwiseAbs().maxCoeff();
+      q = r.q;
+      if (step < 1e-3) break;
+    }
+    return q;
+  }
+
+  // Robot C's configurations on its way to st's slot, ending at q_end (deliver's joint path
+  // and transits), every 0.5 deg of joint travel at most.
+  std::vector<Eigen::VectorXd> deliveryPath(const program::Stitch& st, const Eigen::VectorXd& q_end) const {
+    std::vector<Eigen::VectorXd> out{state[kC].q};
+    const auto to = [&](const Eigen::VectorXd& q) {
+      const Eigen::VectorXd q0 = out.back();
+      const int n = std::max(1, static_cast<int>(std::ceil((q - q0).cwiseAbs().maxCoeff() / (0.5 / kDeg))));
+      for (int k = 1; k <= n; ++k) out.push_back(q0 + (static_cast<double>(k) / n) * (q - q0));
+    };
+    for (const Eigen::VectorXd& q : st.q_path) to(q);
+    to(q_end);
+    return out;
+  }
+
+  // Before C moves the mandrel to st's slot: where the mandrel's way (as C's correction
+  // predicts it) would come within transit_clearance of the needle A holds, A first goes to
+  // a waiting pose clear of it.
+  void standAsideForDelivery(const program::Stitch& st, const Eigen::VectorXd& q_C) {
+    if (!use_vision || jawState(kA) != cell::JawState::Closed) return;
+    const geom::Pose T_dA_n = expectedGripA();
+    const std::vector<Eigen::VectorXd> path = deliveryPath(st, q_C);
+    const auto clears = [&](const Eigen::VectorXd& q_A) {
+      for (const Eigen::VectorXd& q_C : path)
+        if (!needleClearsAt(kA, q_A, T_dA_n,
+                            corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, q_C), T_ee_tool[kC])))
+          return false;
+      return true;
+    };
+    if (clears(state[kA].q)) return;
+    const std::string was = phase;
+    phase = "A stands aside for the delivery";
+    toWaitingPoseA(T_dA_n, clears);
+    phase = was;
+  }
+
   // 1. Delivery (eq. 8). Returns the measured slot pose T_c_si.
   geom::Pose deliver(const program::Stitch& st) {
+    const Eigen::VectorXd q_C = deliveryConfiguration(st);
+    standAsideForDelivery(st, q_C);
     // C's joint path and transit go open loop, the camera paused (as in any transit).
     withVisionPaused(kC, opt.pause_vision_in_transit, [&] {
       if (!st.q_path.empty()) {
@@ -857,7 +996,7 @@ struct Executor::Impl {
           tick(now() + (st.t[k] - st.t[k - 1]));
         }
       }
-      transit(kC, st.q_C);
+      transit(kC, q_C);
     });
     if (!use_vision) return T_c_si = T_c_sew();
     const geom::Pose T_c_m_target = st.T_c_m;
@@ -1055,7 +1194,10 @@ struct Executor::Impl {
   void homeA(const geom::Pose* T_dA_n) {
     phase = "A back to its home";
     try {
-      transit(kA, cell.arms[kA].q_home, T_dA_n);
+      if (T_dA_n)
+        toWaitingPoseA(*T_dA_n);
+      else
+        transit(kA, cell.arms[kA].q_home);
     } catch (const AttemptFailed& f) {
       throw HomeFailed{f};
     }
@@ -1154,7 +1296,7 @@ struct Executor::Impl {
       if (!found) throw Unrecoverable{"the needle is not in driver A after the failed attempt: it cannot be restored"};
       T_dA_n = *found;
     }
-    transit(kA, cell.arms[kA].q_home, &T_dA_n);
+    toWaitingPoseA(T_dA_n);
   }
 
   void stopArms() {

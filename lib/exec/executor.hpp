@@ -4,7 +4,9 @@
 //
 // One stitch attempt (the paper's Section III-C, Table I, eqs. 7-10):
 //  1. Delivery: robot C follows the plan's joint path to the slot's configuration (open
-//     loop, the camera paused as in every joint-space transit), then
+//     loop, the camera paused as in every joint-space transit; it ends where C's servo
+//     settles its redundancy for the slot, so the servo's first set-point does not swing
+//     the arm), then
 //     look-and-move on the mandrel adaptor until the slot is seen at the sewing pose,
 //     T_c_m* = T_c_s0 * inverse(T_m_si) (eq. 8), within the delivery tolerance.
 //  2. The needle in A: A shows it to the camera on its way from home (presentation pose),
@@ -25,9 +27,13 @@
 //     correction with the camera paused (pause_vision_in_tension).
 //  6. A back to its home with the needle (a joint-space transit), where the next attempt
 //     starts; a failure there ends the run, the stitch being sewn.
-// A's joint-space transits with the needle (to P1, home) are checked against the mandrel's
-// capsule before they move and go round it when their straight joint path does not clear
-// (ExecOptions::transit_clearance, transit_detours).
+// Every joint-space transit of a driver holding the needle is checked against the mandrel's
+// keep-out (mandrel_keep_out.hpp: its body from the program, its adaptor) before it moves
+// and goes by way of detour waypoints when the straight joint path does not clear
+// (ExecOptions::transit_clearance, transit_detours). A waits at its home, or above it where
+// the mandrel stands there (design A's second ring); before a delivery whose way (C's joint
+// path, as its correction predicts the mandrel) would sweep the mandrel through the needle
+// A holds, A first stands aside so.
 // Every servoed motion runs at the control period: the reference sampled at the elapsed
 // (R-scaled) time, mapped through the frames as measured, converted to the flange by the
 // arm's hand-eye correction (hand_eye_correction.hpp, updated at every camera frame from
@@ -74,14 +80,16 @@ struct ExecOptions {
   double arm_lag = 0.067;
   double transit_speed = 0.6;       // rad/s, joint-space moves between references
   double min_transit = 0.5;         // s, shortest transit
+  // Re-solves of C's delivery configuration at most (the executor's deliveryConfiguration).
+  int delivery_settle_solves = 50;
   double approach_distance = 0.012; // m, backed-off distance along -x_d before a grasp
   double approach_time = 1.0;       // s
   double transit_lift = 0.02;       // m: to poses near the mandrel from this far above them
-  // A transit of a driver holding the needle keeps it this far from the mandrel's capsule
-  // (the slots' and the adaptor's extent and radius about m's axis); where its straight
-  // joint path does not, by way of its start and end lifted this far towards the camera
-  // (the first that clears; none: the straight path). Design A-D, seed 7: 53 of 124
-  // attempts had A's transits swing the needle through the graft into the mandrel's wall.
+  // A transit of a driver holding the needle keeps it this far from the mandrel's keep-out
+  // (mandrel_keep_out.hpp); where its straight joint path does not, by way of waypoints
+  // this far from its start or end (towards the camera, away from the mandrel's axis, or
+  // between; the nearest that clears; none: the straight path). Design A-D, seed 7: 53 of
+  // 124 attempts had A's transits swing the needle through the graft into the mandrel's wall.
   double transit_clearance = 0.004;  // m
   std::vector<double> transit_detours{0.04, 0.08, 0.12};  // m
   double linear_range = 0.12;       // m: moves shorter than this are servoed straight lines

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "exec/io.hpp"
+#include "program/io.hpp"
 #include "support/design_a_program.hpp"
 #include "support/run_cli.hpp"
 #include "support/shapes.hpp"
@@ -138,6 +139,39 @@ TEST(RunCli, TransitsKeepTheNeedleOutOfTheMandrel) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string report = slurp(dir + "/report.yaml");
   EXPECT_EQ(report.find("mandrel's wall"), std::string::npos) << r.out;
+}
+
+// Design A's second ring (slots 20-39, past the 18 attempts of the experiment), where the
+// mandrel's adaptor stands beside A's home and its far end, past the slots, lies across A's
+// way home. On seed 8 the needle went into the mandrel's wall on slot 20's delivery (C's
+// first servoed set-point swung its elbow 0.5 rad, the mandrel off its path, through the
+// needle A held at home), on A's way home after it (the straight joint path through the far
+// end, beyond the slots' extent the executor then kept clear of) and on slot 21's delivery.
+// The first 20 stitches are skipped by a journal that says so.
+TEST(RunCli, TheSecondRingKeepsTheNeedleOutOfTheMandrel) {
+  const Fixture& f = fixture();
+  const std::string dir = fresh("second-ring");
+  {
+    JournalWriter w(dir + "/journal.yaml", {f.program, program::sha256File(f.program)});
+    for (int i = 0; i < 20; ++i) {
+      StitchOutcome s;
+      s.stitch = s.slot = i;
+      s.result = StitchOutcome::Result::Skipped;
+      AttemptRecord a;
+      a.stitch = a.slot = i;
+      s.attempts.push_back(a);
+      w.append(s);
+    }
+  }
+  const auto r = runCli("run '" + f.program + "' --seed 8 --stitches 2 --resume '" + dir + "/journal.yaml' --report '" +
+                            dir + "'",
+                        dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Journal j = readJournal(dir + "/journal.yaml");
+  ASSERT_EQ(j.stitches.size(), 22u);
+  EXPECT_EQ(j.stitches[20].slot, 20);
+  EXPECT_EQ(j.stitches[21].slot, 21);
+  EXPECT_EQ(slurp(dir + "/report.yaml").find("mandrel's wall"), std::string::npos) << r.out;
 }
 
 TEST(RunCli, BadInputIsOneClearLineAndNothingMoves) {
