@@ -8,7 +8,9 @@
 #      -> success rate, stitch size, causes;
 #   3. the same seeds without needle detection (markers only) and as record-and-replay.
 # Usage: bash tests/bench/sew_experiments.sh [build-dir] [out-dir] [modes...]
-# DESIGNS="A B" limits the designs (default A B C D); PUNCTURE=0 skips experiment 1.
+# DESIGNS="A B" limits the designs (default A B C D); PUNCTURE=0 skips experiment 1;
+# ATTEMPTS="A=40" sets a design's attempt count (A=40: the whole of design A's graft, its
+# second ring of slots 20-39 too, which the paper's 18 do not reach).
 # JOBS=N runs N lanes side by side (default: one per core), each with its share of the
 # designs (by attempt count) and the image processing on one thread per run (--threads 1).
 # Results: OUT/summary.md (the tables in the README), one report folder per run, and the
@@ -30,6 +32,7 @@ start_all=$(date +%s.%N)
 mkdir -p "$out"
 "$bin" -q learn "$root/demos" -o "$out/primitives.yaml"
 declare -A attempts=([A]=18 [B]=28 [C]=18 [D]=60)
+for kv in ${ATTEMPTS:-}; do attempts[${kv%%=*}]=${kv#*=}; done
 read -r -a designs <<< "${DESIGNS:-A B C D}"
 for d in "${designs[@]}"; do
   if [ ! -f "$out/$d.program.yaml" ]; then
