@@ -927,17 +927,24 @@ struct Executor::Impl {
 
   geom::Pose T_c_sew() const { return prog.cell.T_c_sew; }
 
-  // Where C's transit to st's slot ends: the plan's q_C re-solved for the mandrel's target
-  // through C's correction, as the servo that follows solves it (commandTool), until the
-  // redundancy's objective moves it no more (robot::IkOptions: towards the joint ranges'
-  // centres). From the plan's q_C the servo's first set-points swung C's elbow along its
-  // self-motion by 0.54, 0.32, 0.21, 0.14 rad in successive 20 ms periods (design A, seed
-  // 8, slot 20), the mandrel off its path in between: through the needle A held at home.
+  // Where C's transit to st's slot ends: the mandrel where C's correction puts it at the
+  // plan's q_C (~12 mm from the target with the default registration error), in the
+  // configuration the servo that follows would settle its redundancy in for that pose:
+  // q_C re-solved through the correction, as commandTool solves it, until the redundancy's
+  // objective moves it no more (robot::IkOptions: towards the joint ranges' centres). From
+  // the plan's q_C the servo's first set-points swung C's elbow along its self-motion by
+  // 0.54, 0.32, 0.21, 0.14 rad in successive 20 ms periods (design A, seed 8, slot 20),
+  // the mandrel off its path in between: through the needle A held at home. The look-and-
+  // move does the last ~12 mm, its views along them keeping C's correction current:
+  // transited to the target itself, C began its settle at design D's slots 20 and 21 (seed
+  // 7) 1.3-1.4 mm off, past the correction's gate, and slot 21's did not converge.
   Eigen::VectorXd deliveryConfiguration(const program::Stitch& st) const {
     Eigen::VectorXd q = st.q_C;
     if (!use_vision) return q;
+    const geom::Pose T_c_m_plan =
+        corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, st.q_C), T_ee_tool[kC]);
     for (int k = 0; k < opt.delivery_settle_solves; ++k) {
-      const robot::IkResult r = toolIk(kC, st.T_c_m, q, 1, 0.5);
+      const robot::IkResult r = toolIk(kC, T_c_m_plan, q, 1, 0.5);
       if (!r.ok()) break;
       const double step = (r.q - q).cwiseAbs().maxCoeff();
       q = r.q;
@@ -1405,3 +1412,4 @@ RunSummary Executor::run(std::size_t first, std::size_t count, const RunCallback
 }
 
 }  // namespace stentsew::exec
+

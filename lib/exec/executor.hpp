@@ -4,9 +4,9 @@
 //
 // One stitch attempt (the paper's Section III-C, Table I, eqs. 7-10):
 //  1. Delivery: robot C follows the plan's joint path to the slot's configuration (open
-//     loop, the camera paused as in every joint-space transit; it ends where C's servo
-//     settles its redundancy for the slot, so the servo's first set-point does not swing
-//     the arm), then
+//     loop, the camera paused as in every joint-space transit; it ends with the mandrel
+//     where the plan's configuration puts it, in the configuration where C's servo settles
+//     its redundancy, so the servo's first set-points do not swing the arm), then
 //     look-and-move on the mandrel adaptor until the slot is seen at the sewing pose,
 //     T_c_m* = T_c_s0 * inverse(T_m_si) (eq. 8), within the delivery tolerance.
 //  2. The needle in A: A shows it to the camera on its way from home (presentation pose),
