@@ -317,12 +317,16 @@ struct Executor::Impl {
     resumeVision(arm, was_seen);
   }
 
+  // Where `arm`'s correction puts its tool with the arm at q (camera frame).
+  geom::Pose predictedTool(int arm, const Eigen::VectorXd& q) const {
+    return corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]);
+  }
+
   // The least distance (m, negative inside) of the needle held at T_d_n in `arm`'s jaws
   // from the mandrel's keep-out (mandrel_keep_out) with the arm at q, by its correction, and
   // the mandrel at T_c_m.
   double needleDistance(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n, const geom::Pose& T_c_m) const {
-    const geom::Pose T_m_n = T_c_m.inverse() *
-                             corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]) * T_d_n;
+    const geom::Pose T_m_n = T_c_m.inverse() * predictedTool(arm, q) * T_d_n;
     double d = INFINITY;
     for (const Eigen::Vector3d& p : needle_probe) {
       const Eigen::Vector3d x = T_m_n * p;
@@ -334,7 +338,7 @@ struct Executor::Impl {
   // correction puts it.
   geom::Pose mandrelPose() const {
     if (mandrel_known) return slot.T_c_m();
-    return corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, state[kC].q), T_ee_tool[kC]);
+    return predictedTool(kC, state[kC].q);
   }
   // Whether it clears the mandrel by transit_clearance, the mandrel at T_c_m (default:
   // mandrelPose()).
@@ -344,13 +348,18 @@ struct Executor::Impl {
   bool needleClearsAt(int arm, const Eigen::VectorXd& q, const geom::Pose& T_d_n, const geom::Pose& T_c_m) const {
     return needleDistance(arm, q, T_d_n, T_c_m) >= opt.transit_clearance;
   }
+  // Steps of at most 0.5 deg of the largest joint's travel from q0 to q1, at least `least`:
+  // how finely a joint path is checked against the mandrel.
+  static int clearanceSteps(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, int least) {
+    return std::max(least, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / (0.5 / kDeg))));
+  }
   // The same along a transit's joint path from q0 to q1 (as transit moves). A path that
   // starts nearer than transit_clearance (the needle drawn back from a failed pull) clears
   // when it comes no nearer than it starts.
   bool pathClears(int arm, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const geom::Pose& T_d_n) const {
     const geom::Pose T_c_m = mandrelPose();
     const double need = std::min(opt.transit_clearance, needleDistance(arm, q0, T_d_n, T_c_m));
-    const int n = std::max(8, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / (0.5 / kDeg))));
+    const int n = clearanceSteps(q0, q1, 8);
     for (int k = 1; k <= n; ++k) {
       const double s = static_cast<double>(k) / n, h = s * s * (3 - 2 * s);
       if (needleDistance(arm, q0 + h * (q1 - q0), T_d_n, T_c_m) < need) return false;
@@ -364,7 +373,7 @@ struct Executor::Impl {
   // Unreachable ones are unset.
   std::vector<std::optional<Eigen::VectorXd>> detourWaypoints(int arm, const Eigen::VectorXd& q,
                                                               const geom::Pose& T_d_n) const {
-    const geom::Pose T_c_tool = corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, q), T_ee_tool[arm]);
+    const geom::Pose T_c_tool = predictedTool(arm, q);
     const geom::Pose T_c_m = mandrelPose();
     const Eigen::Vector3d x_m = T_c_m.inverse() * (T_c_tool * T_d_n.translation());
     const geom::Cylinder* nearest = nullptr;
@@ -424,7 +433,7 @@ struct Executor::Impl {
   std::vector<Eigen::VectorXd> waitingPosesA() const {
     const Eigen::VectorXd& q_home = cell.arms[kA].q_home;
     std::vector<Eigen::VectorXd> out{q_home};
-    const geom::Pose T_c_home = corr[kA].predict(robot::forwardKinematics(cell.arms[kA].model, q_home), T_ee_tool[kA]);
+    const geom::Pose T_c_home = predictedTool(kA, q_home);
     for (const double lift : opt.transit_detours) {
       geom::Pose T = T_c_home;
       T.translation().z() -= lift;
@@ -570,8 +579,7 @@ struct Executor::Impl {
       if (now() >= t_end) {
         // Where the arm's own kinematics (with the correction) put the tool: tells a servo that
         // cannot reach (commanded vs measured joints) from a seen pose that disagrees.
-        const geom::PoseError ek = geom::poseError(
-            corr[arm].predict(robot::forwardKinematics(cell.arms[arm].model, state[arm].q), T_ee_tool[arm]), T_c_tool);
+        const geom::PoseError ek = geom::poseError(predictedTool(arm, state[arm].q), T_c_tool);
         SettleState st;
         st.seen = e;
         if (static_cast<int>(fp.size()) == opt.settle_frames) st.fused = {median(fp), median(fr)};
@@ -941,8 +949,7 @@ struct Executor::Impl {
   Eigen::VectorXd deliveryConfiguration(const program::Stitch& st) const {
     Eigen::VectorXd q = st.q_C;
     if (!use_vision) return q;
-    const geom::Pose T_c_m_plan =
-        corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, st.q_C), T_ee_tool[kC]);
+    const geom::Pose T_c_m_plan = predictedTool(kC, st.q_C);
     for (int k = 0; k < opt.delivery_settle_solves; ++k) {
       const robot::IkResult r = toolIk(kC, T_c_m_plan, q, 1, 0.5);
       if (!r.ok()) break;
@@ -954,12 +961,12 @@ struct Executor::Impl {
   }
 
   // Robot C's configurations on its way to st's slot, ending at q_end (deliver's joint path
-  // and transits), every 0.5 deg of joint travel at most.
+  // and transits), as finely as clearanceSteps.
   std::vector<Eigen::VectorXd> deliveryPath(const program::Stitch& st, const Eigen::VectorXd& q_end) const {
     std::vector<Eigen::VectorXd> out{state[kC].q};
     const auto to = [&](const Eigen::VectorXd& q) {
       const Eigen::VectorXd q0 = out.back();
-      const int n = std::max(1, static_cast<int>(std::ceil((q - q0).cwiseAbs().maxCoeff() / (0.5 / kDeg))));
+      const int n = clearanceSteps(q0, q, 1);
       for (int k = 1; k <= n; ++k) out.push_back(q0 + (static_cast<double>(k) / n) * (q - q0));
     };
     for (const Eigen::VectorXd& q : st.q_path) to(q);
@@ -976,9 +983,7 @@ struct Executor::Impl {
     const std::vector<Eigen::VectorXd> path = deliveryPath(st, q_C);
     const auto clears = [&](const Eigen::VectorXd& q_A) {
       for (const Eigen::VectorXd& q_C : path)
-        if (!needleClearsAt(kA, q_A, T_dA_n,
-                            corr[kC].predict(robot::forwardKinematics(cell.arms[kC].model, q_C), T_ee_tool[kC])))
-          return false;
+        if (!needleClearsAt(kA, q_A, T_dA_n, predictedTool(kC, q_C))) return false;
       return true;
     };
     if (clears(state[kA].q)) return;
@@ -1412,4 +1417,3 @@ RunSummary Executor::run(std::size_t first, std::size_t count, const RunCallback
 }
 
 }  // namespace stentsew::exec
-
